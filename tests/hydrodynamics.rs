@@ -3,6 +3,9 @@
 //! broadside 16μaU, edgewise 32μaU/3, rotation about a diameter 32μa³Ω/3.
 mod common;
 use magswim::sim::Simulator;
+use magswim::stokes::Stokeslets;
+use nalgebra::Vector3;
+use std::f64::consts::PI;
 
 #[test]
 fn disk_resistance_converges_to_oberbeck() {
@@ -37,4 +40,90 @@ fn disk_resistance_converges_to_oberbeck() {
         fine[1].abs() < coarse[1].abs() && fine[2].abs() < coarse[2].abs(),
         "{coarse:?} → {fine:?}"
     );
+}
+
+/// Spiral (Fibonacci) points on a sphere of radius `a` centred at `c`.
+fn sphere(n: usize, a: f64, c: Vector3<f64>) -> Vec<Vector3<f64>> {
+    let golden = PI * (3.0 - 5f64.sqrt());
+    (0..n)
+        .map(|k| {
+            let z = 1.0 - (2 * k + 1) as f64 / n as f64;
+            let rho = (1.0 - z * z).sqrt();
+            let phi = golden * k as f64;
+            c + a * Vector3::new(rho * phi.cos(), rho * phi.sin(), z)
+        })
+        .collect()
+}
+
+/// Brenner (1961) drag factor of a sphere moving towards a plane wall, centre at distance d:
+/// λ = 4/3 sinh α Σ n(n+1)/((2n−1)(2n+3)) [(2 sinh(2n+1)α + (2n+1) sinh 2α) /
+/// (4 sinh²(n+½)α − (2n+1)² sinh²α) − 1], cosh α = d/a.
+fn brenner(d_over_a: f64) -> f64 {
+    let al = d_over_a.acosh();
+    let sum: f64 = (1..60)
+        .map(|n| {
+            let n = n as f64;
+            let k = 2.0 * n + 1.0;
+            n * (n + 1.0) / ((2.0 * n - 1.0) * (2.0 * n + 3.0))
+                * ((2.0 * (k * al).sinh() + k * (2.0 * al).sinh())
+                    / (4.0 * ((n + 0.5) * al).sinh().powi(2) - (k * al.sinh()).powi(2))
+                    - 1.0)
+        })
+        .sum();
+    4.0 / 3.0 * al.sinh() * sum
+}
+
+/// Faxén's drag factor for motion parallel to the wall, x = a/d (Happel & Brenner 1965, 7-4.28).
+fn faxen(x: f64) -> f64 {
+    1.0 / (1.0 - 9.0 / 16.0 * x + x.powi(3) / 8.0 - 45.0 / 256.0 * x.powi(4) - x.powi(5) / 16.0)
+}
+
+/// A sphere near a no-slip wall (regularized Blake images): drag over the free-space drag of the
+/// same discrete sphere against Brenner (towards the wall) and Faxén (along it), at d = 2a and
+/// 3a, within 1.5 %. Seen at N = 1000: see the assertion messages.
+#[test]
+fn sphere_near_a_wall_matches_brenner_and_faxen() {
+    let (a, mu) = (1.0e-3, 2.0);
+    let x = sphere(1000, a, Vector3::zeros());
+    let h = mean_spacing(&x);
+    let free = Stokeslets::free(0.5 * h, mu)
+        .rigid_resistance(&x, &Vector3::zeros())
+        .unwrap();
+    assert!(
+        (brenner(1.5430806348152437) - 3.0361).abs() < 1e-3,
+        "Brenner series at α = 1"
+    );
+    for d in [2.0, 3.0] {
+        let fluid = Stokeslets {
+            wall_z: Some(-d * a),
+            ..Stokeslets::free(0.5 * h, mu)
+        };
+        let r = fluid.rigid_resistance(&x, &Vector3::zeros()).unwrap();
+        let normal = r[(2, 2)] / free[(2, 2)];
+        let parallel = r[(0, 0)] / free[(0, 0)];
+        let (bn, fx) = (brenner(d), faxen(1.0 / d));
+        eprintln!("d = {d}a: normal {normal:.4} (Brenner {bn:.4}), parallel {parallel:.4} (Faxén {fx:.4})");
+        assert!(
+            (normal / bn - 1.0).abs() < 0.015,
+            "d = {d}a: normal {normal:.4} vs Brenner {bn:.4}"
+        );
+        assert!(
+            (parallel / fx - 1.0).abs() < 0.015,
+            "d = {d}a: parallel {parallel:.4} vs Faxén {fx:.4}"
+        );
+    }
+}
+
+fn mean_spacing(x: &[Vector3<f64>]) -> f64 {
+    x.iter()
+        .enumerate()
+        .map(|(i, p)| {
+            x.iter()
+                .enumerate()
+                .filter(|&(j, _)| j != i)
+                .map(|(_, q)| (p - q).norm())
+                .fold(f64::INFINITY, f64::min)
+        })
+        .sum::<f64>()
+        / x.len() as f64
 }

@@ -10,7 +10,7 @@ use crate::shell::statics::solve_static;
 use crate::sim::{
     Clamp, DeformOutcome, DeformRequest, RunOptions, SimError, SimOutcome, Simulator,
 };
-use crate::stokes::rigid_resistance;
+use crate::stokes::Stokeslets;
 use nalgebra::{Matrix6, Vector3};
 
 /// Thin shell of constant-strain triangles with discrete-shell bending and hard-magnetic loads.
@@ -100,7 +100,8 @@ impl Simulator for ShellModel {
         let mesh = self.mesh(design)?;
         let h = mean_spacing(&mesh);
         let center = mesh.nodes.iter().sum::<Vector3<f64>>() / mesh.nodes.len() as f64;
-        rigid_resistance(&mesh.nodes, &center, 0.5 * h, design.viscosity())
+        Stokeslets::free(0.5 * h, design.viscosity())
+            .rigid_resistance(&mesh.nodes, &center)
             .map_err(|e| SimError::Setup(e.to_string()))
     }
 

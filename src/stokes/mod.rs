@@ -9,8 +9,9 @@
 //! error falls as the mesh is refined. ε = h/2, with h the mean nearest-neighbour distance, is
 //! the recommended rule (see [`stokeslet`] for the accuracy it gives).
 pub mod stokeslet;
+pub mod wall;
 
-pub use stokeslet::{mobility_matrix, rigid_resistance, velocity};
+pub use stokeslet::{DenseLu, Stokeslets};
 
 /// Why a regularized-Stokeslet solve could not give an answer.
 #[derive(Debug, thiserror::Error)]

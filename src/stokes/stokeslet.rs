@@ -13,7 +13,7 @@ use super::StokesError;
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::lu::partial_pivoting::{factor, solve};
 use faer::{Conj, Mat, MatRef, Par};
-use nalgebra::{Matrix6, Vector3};
+use nalgebra::{Matrix3, Matrix6, Vector3};
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
@@ -26,147 +26,208 @@ fn kernel(r: &Vector3<f64>, eps2: f64) -> (f64, f64) {
     ((r2 + 2.0 * eps2) * b, b)
 }
 
-/// Dense mobility matrix M (3N×3N, in m s⁻¹ N⁻¹) with u_i = Σ_j M_ij f_j, for the N points `x`
-/// (m), blob width `eps` (m) and viscosity `mu` (Pa s). Point i owns rows and columns 3i..3i+3
-/// (x, y, z). M is exactly symmetric, and positive definite for distinct points.
-///
-/// `eps` and `mu` must be positive and finite (not checked here: ε = 0 makes the diagonal NaN).
-/// The matrix is built in parallel with rayon, one block column (equal, by symmetry, to the block
-/// row) per task.
-pub fn mobility_matrix(x: &[Vector3<f64>], eps: f64, mu: f64) -> Mat<f64> {
-    let scale = 1.0 / (8.0 * PI * mu);
-    let eps2 = eps * eps;
-    let mut m = Mat::zeros(3 * x.len(), 3 * x.len());
-    m.par_col_chunks_mut(3)
-        .zip(x.par_iter())
-        .for_each(|(mut block_col, xj)| {
-            for (i, xi) in x.iter().enumerate() {
-                let r = xi - xj;
-                let (a, b) = kernel(&r, eps2);
-                for q in 0..3 {
-                    for p in 0..3 {
-                        let diag = if p == q { a } else { 0.0 };
-                        block_col[(3 * i + p, q)] = scale * (diag + b * (r[p] * r[q]));
+/// The fluid: viscosity, blob width and an optional no-slip wall.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stokeslets {
+    /// Blob width ε [m]; must follow the point spacing (ε = h/2, see the module docs).
+    pub eps: f64,
+    /// Dynamic viscosity μ [Pa s].
+    pub mu: f64,
+    /// Height z [m] of a no-slip plane wall below every point, if any ([`super::wall`]).
+    pub wall_z: Option<f64>,
+}
+
+impl Stokeslets {
+    /// Unbounded fluid.
+    pub fn free(eps: f64, mu: f64) -> Self {
+        Stokeslets {
+            eps,
+            mu,
+            wall_z: None,
+        }
+    }
+
+    /// Checks that ε and μ are positive and finite and the wall, if any, finite.
+    pub fn check(&self) -> Result<(), StokesError> {
+        check_positive("eps", self.eps)?;
+        check_positive("mu", self.mu)?;
+        match self.wall_z {
+            Some(z) if !z.is_finite() => Err(StokesError::InvalidParameter {
+                name: "wall_z",
+                value: z,
+            }),
+            _ => Ok(()),
+        }
+    }
+
+    /// The 3×3 block G with u(x) = G f for a point force f at y [m s⁻¹ N⁻¹].
+    #[inline]
+    pub fn block(&self, x: &Vector3<f64>, y: &Vector3<f64>) -> Matrix3<f64> {
+        let eps2 = self.eps * self.eps;
+        let r = x - y;
+        let (a, b) = kernel(&r, eps2);
+        let mut g = Matrix3::from_diagonal_element(a) + (r * r.transpose()) * b;
+        if let Some(z) = self.wall_z {
+            g += super::wall::image_block(x, y, z, eps2);
+        }
+        g / (8.0 * PI * self.mu)
+    }
+
+    /// Dense mobility matrix M (3N×3N, in m s⁻¹ N⁻¹) with u_i = Σ_j M_ij f_j for the N points
+    /// `x` [m], written into `m` (resized if needed; no allocation when it already fits). Point i
+    /// owns rows and columns 3i..3i+3 (x, y, z). M is symmetric, and positive definite for
+    /// distinct points. Built in parallel with rayon, one block column per task.
+    ///
+    /// ε and μ must be positive and finite ([`Stokeslets::check`]): ε = 0 makes the diagonal
+    /// NaN.
+    pub fn fill_mobility(&self, x: &[Vector3<f64>], m: &mut Mat<f64>) {
+        let n = 3 * x.len();
+        if m.nrows() != n || m.ncols() != n {
+            *m = Mat::zeros(n, n);
+        }
+        m.par_col_chunks_mut(3)
+            .zip(x.par_iter())
+            .for_each(|(mut block_col, xj)| {
+                for (i, xi) in x.iter().enumerate() {
+                    let g = self.block(xi, xj);
+                    for q in 0..3 {
+                        for p in 0..3 {
+                            block_col[(3 * i + p, q)] = g[(p, q)];
+                        }
                     }
                 }
-            }
-        });
-    m
-}
-
-/// Velocity (m/s) at each of the `targets` (m) due to point forces `f` (N) at `sources` (m), for
-/// blob width `eps` (m) and viscosity `mu` (Pa s), for flow fields. Parallel over targets.
-///
-/// `mu` must be positive; `eps = 0` gives the singular Stokeslet, valid for targets away from
-/// every source.
-///
-/// # Panics
-/// If `sources` and `f` differ in length.
-pub fn velocity(
-    targets: &[Vector3<f64>],
-    sources: &[Vector3<f64>],
-    f: &[Vector3<f64>],
-    eps: f64,
-    mu: f64,
-) -> Vec<Vector3<f64>> {
-    assert_eq!(
-        sources.len(),
-        f.len(),
-        "velocity: one force per source point"
-    );
-    let scale = 1.0 / (8.0 * PI * mu);
-    let eps2 = eps * eps;
-    targets
-        .par_iter()
-        .map(|x| {
-            let u = sources.iter().zip(f).fold(Vector3::zeros(), |u, (y, fk)| {
-                let r = x - y;
-                let (a, b) = kernel(&r, eps2);
-                u + a * fk + (b * fk.dot(&r)) * r
             });
-            scale * u
-        })
-        .collect()
+    }
+
+    /// [`Stokeslets::fill_mobility`] into a new matrix.
+    pub fn mobility_matrix(&self, x: &[Vector3<f64>]) -> Mat<f64> {
+        let mut m = Mat::zeros(0, 0);
+        self.fill_mobility(x, &mut m);
+        m
+    }
+
+    /// Velocity [m/s] at each of the `targets` [m] due to point forces `f` [N] at `sources`
+    /// [m], for flow fields. Parallel over targets. With ε = 0 (struct built by hand) it is the
+    /// singular Stokeslet, valid for targets away from every source.
+    ///
+    /// # Panics
+    /// If `sources` and `f` differ in length.
+    pub fn velocity(
+        &self,
+        targets: &[Vector3<f64>],
+        sources: &[Vector3<f64>],
+        f: &[Vector3<f64>],
+    ) -> Vec<Vector3<f64>> {
+        assert_eq!(
+            sources.len(),
+            f.len(),
+            "velocity: one force per source point"
+        );
+        targets
+            .par_iter()
+            .map(|x| {
+                sources
+                    .iter()
+                    .zip(f)
+                    .fold(Vector3::zeros(), |u, (y, fk)| u + self.block(x, y) * fk)
+            })
+            .collect()
+    }
+
+    /// 6×6 resistance matrix (SI: N s/m, N s, N m s) of a rigid body carried by the force points
+    /// `x` [m] (surface or mid-surface points; point forces, so no quadrature weights) about
+    /// `center` [m].
+    ///
+    /// For each of the six unit rigid motions (U = e_x, e_y, e_z, then Ω = e_x, e_y, e_z) it
+    /// solves M f = U + Ω × (x − center) with one LU factorization of M (faer, partial
+    /// pivoting), and sums the forces and their torques about `center`. Returns R with
+    /// (F, T) = −R (U, Ω), F and T being the force and torque the fluid exerts on the body; R is
+    /// symmetric positive semi-definite (definite unless the points are collinear).
+    pub fn rigid_resistance(
+        &self,
+        x: &[Vector3<f64>],
+        center: &Vector3<f64>,
+    ) -> Result<Matrix6<f64>, StokesError> {
+        self.check()?;
+        if x.is_empty() {
+            return Err(StokesError::NoPoints);
+        }
+        if let Some(index) = x.iter().position(|p| !all_finite(p)) {
+            return Err(StokesError::NonFinitePoint { index });
+        }
+        if !all_finite(center) {
+            return Err(StokesError::NonFiniteCenter);
+        }
+        let arms: Vec<Vector3<f64>> = x.iter().map(|p| p - center).collect();
+        let mut lu = self.mobility_matrix(x);
+        let mut f = rigid_velocities(&arms);
+        let mut dense = DenseLu::new(lu.nrows());
+        dense.factor(lu.as_mut())?;
+        dense.solve(lu.as_ref(), f.as_mut());
+
+        let mut r = Matrix6::zeros();
+        for j in 0..6 {
+            let col = f.col(j);
+            let (mut force, mut torque) = (Vector3::zeros(), Vector3::zeros());
+            for (k, arm) in arms.iter().enumerate() {
+                let fk = Vector3::new(col[3 * k], col[3 * k + 1], col[3 * k + 2]);
+                force += fk;
+                torque += arm.cross(&fk);
+            }
+            // f is the force on the fluid; the fluid pushes back with −f, so R = +Σ.
+            r.fixed_view_mut::<3, 1>(0, j).copy_from(&force);
+            r.fixed_view_mut::<3, 1>(3, j).copy_from(&torque);
+        }
+        if r.iter().all(|v| v.is_finite()) {
+            Ok(r)
+        } else {
+            Err(StokesError::NonFiniteSolution)
+        }
+    }
 }
 
-/// 6×6 resistance matrix (SI: N s/m, N s, N m s) of a rigid body carried by the force points `x`
-/// (m; surface or mid-surface points; forces are point forces, so no quadrature weights) about
-/// `center` (m), for blob width `eps` (m) and viscosity `mu` (Pa s).
-///
-/// For each of the six unit rigid motions (U = e_x, e_y, e_z, then Ω = e_x, e_y, e_z) it solves
-/// M f = U + Ω × (x − center) with one LU factorization of M (faer, partial pivoting), and sums
-/// the forces and their torques about `center`. Returns R with (F, T) = −R (U, Ω), F and T being
-/// the force and torque the fluid exerts on the body; R is symmetric positive semi-definite
-/// (definite unless the points are collinear).
-pub fn rigid_resistance(
-    x: &[Vector3<f64>],
-    center: &Vector3<f64>,
-    eps: f64,
-    mu: f64,
-) -> Result<Matrix6<f64>, StokesError> {
-    check_positive("eps", eps)?;
-    check_positive("mu", mu)?;
-    if x.is_empty() {
-        return Err(StokesError::NoPoints);
-    }
-    if let Some(index) = x.iter().position(|p| !all_finite(p)) {
-        return Err(StokesError::NonFinitePoint { index });
-    }
-    if !all_finite(center) {
-        return Err(StokesError::NonFiniteCenter);
-    }
-    let arms: Vec<Vector3<f64>> = x.iter().map(|p| p - center).collect();
+/// In-place dense LU (faer, partial pivoting) with its permutation and workspace kept, so that
+/// repeated factorizations and solves of one size allocate nothing.
+pub struct DenseLu {
+    fwd: Vec<usize>,
+    bwd: Vec<usize>,
+    mem: MemBuffer,
+}
 
-    let mut lu = mobility_matrix(x, eps, mu);
-    let n = lu.nrows();
-    // All rayon threads: about 1.6× faster than sequential on two idle cores at N = 2000.
-    let par = Par::rayon(0);
-    let mut fwd = vec![0usize; n];
-    let mut bwd = vec![0usize; n];
-    let mut mem = MemBuffer::new(StackReq::any_of(&[
-        factor::lu_in_place_scratch::<usize, f64>(n, n, par, Default::default()),
-        solve::solve_in_place_scratch::<usize, f64>(n, 6, par),
-    ]));
-    let stack = MemStack::new(&mut mem);
-    // The routine behind `Mat::partial_piv_lu`, run in place: no copy of M, no split into L and U.
-    let (_, perm) = factor::lu_in_place(
-        lu.as_mut(),
-        &mut fwd,
-        &mut bwd,
-        par,
-        stack,
-        Default::default(),
-    );
-    check_pivots(lu.as_ref())?;
-
-    let mut f = rigid_velocities(&arms);
-    solve::solve_in_place_with_conj(
-        lu.as_ref(),
-        lu.as_ref(),
-        perm,
-        Conj::No,
-        f.as_mut(),
-        par,
-        stack,
-    );
-
-    let mut r = Matrix6::zeros();
-    for j in 0..6 {
-        let col = f.col(j);
-        let (mut force, mut torque) = (Vector3::zeros(), Vector3::zeros());
-        for (k, arm) in arms.iter().enumerate() {
-            let fk = Vector3::new(col[3 * k], col[3 * k + 1], col[3 * k + 2]);
-            force += fk;
-            torque += arm.cross(&fk);
+impl DenseLu {
+    /// Workspace for n×n matrices and solves with up to 6 right-hand sides.
+    pub fn new(n: usize) -> Self {
+        let par = Par::rayon(0);
+        DenseLu {
+            fwd: vec![0; n],
+            bwd: vec![0; n],
+            mem: MemBuffer::new(StackReq::any_of(&[
+                factor::lu_in_place_scratch::<usize, f64>(n, n, par, Default::default()),
+                solve::solve_in_place_scratch::<usize, f64>(n, 6, par),
+            ])),
         }
-        // f is the force on the fluid; the fluid pushes back with −f, so R = +Σ.
-        r.fixed_view_mut::<3, 1>(0, j).copy_from(&force);
-        r.fixed_view_mut::<3, 1>(3, j).copy_from(&torque);
     }
-    if r.iter().all(|v| v.is_finite()) {
-        Ok(r)
-    } else {
-        Err(StokesError::NonFiniteSolution)
+
+    /// Factors `a` in place (all rayon threads: about 1.6× faster than sequential on two idle
+    /// cores at n = 6000); rejects unusable pivots.
+    pub fn factor(&mut self, mut a: faer::MatMut<'_, f64>) -> Result<(), StokesError> {
+        let stack = MemStack::new(&mut self.mem);
+        factor::lu_in_place(
+            a.as_mut(),
+            &mut self.fwd,
+            &mut self.bwd,
+            Par::rayon(0),
+            stack,
+            Default::default(),
+        );
+        check_pivots(a.as_ref())
+    }
+
+    /// Solves with the factor `lu` from [`DenseLu::factor`], overwriting `rhs`.
+    pub fn solve(&mut self, lu: MatRef<'_, f64>, rhs: faer::MatMut<'_, f64>) {
+        let stack = MemStack::new(&mut self.mem);
+        let perm = faer::perm::PermRef::new_checked(&self.fwd, &self.bwd, self.fwd.len());
+        solve::solve_in_place_with_conj(lu, lu, perm, Conj::No, rhs, Par::rayon(0), stack);
     }
 }
 
@@ -318,7 +379,9 @@ mod tests {
 
     /// Resistance at ε = h/2.
     fn resistance_half_spacing(x: &[Vector3<f64>], mu: f64) -> Matrix6<f64> {
-        rigid_resistance(x, &centroid(x), 0.5 * mean_spacing(x), mu).expect("resistance")
+        Stokeslets::free(0.5 * mean_spacing(x), mu)
+            .rigid_resistance(x, &centroid(x))
+            .expect("resistance")
     }
 
     /// Size of entry (i, j) relative to the diagonal: |A_ij| / sqrt(A_ii A_jj).
@@ -359,15 +422,15 @@ mod tests {
         let f = Vector3::new(0.3, -1.2, 0.7);
         let y = Vector3::new(0.1, 0.2, -0.3);
         // At the force point the regularized flow is isotropic: u = f / (4πμε).
-        let u0 = velocity(&[y], &[y], &[f], eps, mu)[0];
+        let u0 = Stokeslets::free(eps, mu).velocity(&[y], &[y], &[f])[0];
         assert_relative_eq!(u0, f / (4.0 * PI * mu * eps), max_relative = 1e-14);
         // Far away (|r| = 1000 ε) it is the singular Stokeslet up to O(ε²/r²).
         let r = Vector3::new(0.6, -0.3, 0.7).normalize() * (1e3 * eps);
         let singular = (f + r * (f.dot(&r) / r.norm_squared())) / (8.0 * PI * mu * r.norm());
-        let u = velocity(&[y + r], &[y], &[f], eps, mu)[0];
+        let u = Stokeslets::free(eps, mu).velocity(&[y + r], &[y], &[f])[0];
         assert_relative_eq!(u, singular, max_relative = 1e-6);
         assert_relative_eq!(
-            velocity(&[y + r], &[y], &[f], 0.0, mu)[0],
+            Stokeslets::free(0.0, mu).velocity(&[y + r], &[y], &[f])[0],
             singular,
             max_relative = 1e-14
         );
@@ -383,9 +446,9 @@ mod tests {
             })
             .collect();
         let (eps, mu) = (0.05, 1.5);
-        let m = mobility_matrix(&x, eps, mu);
+        let m = Stokeslets::free(eps, mu).mobility_matrix(&x);
         let mf = &m * Mat::from_fn(3 * x.len(), 1, |i, _| f[i / 3][i % 3]);
-        let u = velocity(&x, &x, &f, eps, mu);
+        let u = Stokeslets::free(eps, mu).velocity(&x, &x, &f);
         for (k, uk) in u.iter().enumerate() {
             let row = Vector3::new(mf[(3 * k, 0)], mf[(3 * k + 1, 0)], mf[(3 * k + 2, 0)]);
             assert_relative_eq!(*uk, row, max_relative = 1e-12);
@@ -432,11 +495,12 @@ mod tests {
         let eps = 0.5 * mean_spacing(&x);
         let u = Vector3::new(0.2, -0.5, 1.0);
         let rhs = Mat::from_fn(3 * x.len(), 1, |i, _| u[i % 3]);
-        let sol = mobility_matrix(&x, eps, mu).partial_piv_lu().solve(rhs);
+        let fluid = Stokeslets::free(eps, mu);
+        let sol = fluid.mobility_matrix(&x).partial_piv_lu().solve(rhs);
         let f: Vec<_> = (0..x.len())
             .map(|k| Vector3::new(sol[(3 * k, 0)], sol[(3 * k + 1, 0)], sol[(3 * k + 2, 0)]))
             .collect();
-        for uk in velocity(&x, &x, &f, eps, mu) {
+        for uk in fluid.velocity(&x, &x, &f) {
             assert_relative_eq!(uk, u, max_relative = 1e-9);
         }
         let dirs = [
@@ -446,7 +510,7 @@ mod tests {
         ];
         for dist in [2.0 * a, 4.0 * a] {
             let targets: Vec<_> = dirs.iter().map(|d| dist * d).collect();
-            for (d, ut) in dirs.iter().zip(velocity(&targets, &x, &f, eps, mu)) {
+            for (d, ut) in dirs.iter().zip(fluid.velocity(&targets, &x, &f)) {
                 let ud = u.dot(d) * d;
                 let exact =
                     (u + ud) * (0.75 * a / dist) + (u - 3.0 * ud) * (0.25 * (a / dist).powi(3));
@@ -520,7 +584,8 @@ mod tests {
         let x = twisted_ribbon(60, 8, 5e-3, 1e-3);
         let (eps, mu) = (0.5 * mean_spacing(&x), 3.0);
         let center = centroid(&x) + Vector3::new(1e-3, -2e-4, 3e-4);
-        let r = rigid_resistance(&x, &center, eps, mu).expect("resistance");
+        let fluid = Stokeslets::free(eps, mu);
+        let r = fluid.rigid_resistance(&x, &center).expect("resistance");
         assert!(
             mobility_coupling(&r) > 1e-2,
             "coupling too weak for a real reciprocity test: {r}"
@@ -530,7 +595,7 @@ mod tests {
         // Against the same resistance through faer's packaged LU: R = Kᵀ M⁻¹ K.
         let arms: Vec<_> = x.iter().map(|p| p - center).collect();
         let k = rigid_velocities(&arms);
-        let m_inv_k = mobility_matrix(&x, eps, mu).partial_piv_lu().solve(&k);
+        let m_inv_k = fluid.mobility_matrix(&x).partial_piv_lu().solve(&k);
         let reference = k.transpose() * m_inv_k;
         for (i, j) in index_pairs(0..6, 0..6) {
             let scale = (r[(i, i)] * r[(j, j)]).sqrt();
@@ -547,29 +612,29 @@ mod tests {
         let o = Vector3::zeros();
         for (eps, mu, name) in [(0.0, 1.0, "eps"), (-0.1, 1.0, "eps"), (0.1, f64::NAN, "mu")] {
             assert!(matches!(
-                rigid_resistance(&x, &o, eps, mu),
+                Stokeslets::free(eps, mu).rigid_resistance(&x, &o),
                 Err(StokesError::InvalidParameter { name: got, .. }) if got == name
             ));
         }
         assert!(matches!(
-            rigid_resistance(&[], &o, 0.1, 1.0),
+            Stokeslets::free(0.1, 1.0).rigid_resistance(&[], &o),
             Err(StokesError::NoPoints)
         ));
         let mut bad = x.clone();
         bad[7].y = f64::INFINITY;
         assert!(matches!(
-            rigid_resistance(&bad, &o, 0.1, 1.0),
+            Stokeslets::free(0.1, 1.0).rigid_resistance(&bad, &o),
             Err(StokesError::NonFinitePoint { index: 7 })
         ));
         let far = Vector3::new(f64::NAN, 0.0, 0.0);
         assert!(matches!(
-            rigid_resistance(&x, &far, 0.1, 1.0),
+            Stokeslets::free(0.1, 1.0).rigid_resistance(&x, &far),
             Err(StokesError::NonFiniteCenter)
         ));
         let mut doubled = x.clone();
         doubled.push(x[3]);
         assert!(matches!(
-            rigid_resistance(&doubled, &o, 0.1, 1.0),
+            Stokeslets::free(0.1, 1.0).rigid_resistance(&doubled, &o),
             Err(StokesError::Singular { .. })
         ));
     }
