@@ -18,6 +18,11 @@ pub struct SimulateArgs {
     /// Write trajectory.csv, summary.json and a ParaView series of the body (body.pvd) here.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// With --out and the full model: fluid velocity at the end of the run on the front (x–z),
+    /// top (x–y) and side (y–z) planes through the centroid, N×N points over 2L × 2L
+    /// (flow_front.vtp, flow_top.vtp, flow_side.vtp).
+    #[arg(long, value_name = "N")]
+    pub flow: Option<usize>,
 }
 
 /// CSV of the trajectory: time [s], centroid [mm], orientation quaternion.
@@ -40,10 +45,32 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             "integer in [1, 100000]"
         ));
     }
+    if let Some(n) = args.flow {
+        if !(2..=1000).contains(&n) {
+            bail!(crate::design::DesignError::range(
+                "--flow",
+                n as f64,
+                "integer in [2, 1000]"
+            ));
+        }
+        if args.out.is_none() {
+            bail!(crate::design::DesignError::invalid(
+                "--flow",
+                "needs --out DIR to write the planes to"
+            ));
+        }
+    }
     let (design, model) = args.common.load()?;
+    if args.flow.is_some() && model.name() != "full" {
+        bail!(crate::design::DesignError::invalid(
+            "--flow",
+            "needs --model full (the surrogate does not resolve the flow)"
+        ));
+    }
     let run = RunOptions {
         cycles: args.cycles,
         record_frames: args.out.is_some(),
+        flow_resolution: args.flow,
         ..Default::default()
     };
     let start = std::time::Instant::now();
@@ -75,6 +102,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         "cycles": args.cycles,
         "steps": out.steps,
         "mean_newton_iterations": out.mean_newton_iterations,
+        "mean_krylov_iterations": out.mean_krylov_iterations,
+        "factorizations": out.factorizations,
         "wall_s": wall,
         "magswim_version": env!("CARGO_PKG_VERSION"),
     });
@@ -88,6 +117,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             entries.push((*t, name));
         }
         od.write("body.pvd", pvd_collection(&entries)?.as_bytes())?;
+        for (plane, pd) in &out.flow {
+            od.write(&format!("flow_{plane}.vtp"), pd.to_vtp()?.as_bytes())?;
+        }
         od.write(
             "summary.json",
             serde_json::to_string_pretty(&summary)?.as_bytes(),

@@ -9,7 +9,7 @@ mod magnetization;
 mod nondim;
 
 pub use error::DesignError;
-pub(crate) use error::check_range;
+pub(crate) use error::{check_count, check_range};
 pub use field_spec::{FieldKind, FieldSpec};
 pub use magnetization::{Harmonic, Magnetization, Part, Segment};
 pub use nondim::NonDim;

@@ -1,5 +1,6 @@
-//! Thin numerical helpers: rotations, banded and sparse solves. No physics.
+//! Thin numerical helpers: rotations, banded, dense and sparse solves. No physics.
 pub mod banded;
+pub mod dense;
 pub mod local;
 pub mod so3;
 pub mod sparse;

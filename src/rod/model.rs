@@ -225,6 +225,9 @@ impl Simulator for RodModel {
             mean_newton_iterations: iterations as f64 / steps.max(1) as f64,
             trajectory,
             frames,
+            flow: Vec::new(),
+            mean_krylov_iterations: 0.0,
+            factorizations: 0,
         })
     }
 

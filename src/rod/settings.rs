@@ -1,7 +1,7 @@
 //! Numerical and drag settings of the surrogate, read from models/surrogate.toml.
 //!
 //! `--set surrogate.<key>=value` overrides any of them (e.g. `surrogate.drag.broadside_factor=1.2`).
-use crate::design::{DesignError, check_range};
+use crate::design::{DesignError, check_count, check_range};
 use crate::io::design_file::load_settings;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -70,38 +70,27 @@ impl RodSettings {
 
     /// Checks every knob against its allowed range.
     pub fn validate(&self) -> Result<(), DesignError> {
-        let int = |f: &str, v: usize, lo: usize, hi: usize| {
-            if (lo..=hi).contains(&v) {
-                Ok(())
-            } else {
-                Err(DesignError::range(
-                    f,
-                    v as f64,
-                    format!("integer in [{lo}, {hi}]"),
-                ))
-            }
-        };
-        int(
+        check_count(
             "surrogate.segments_per_length",
             self.segments_per_length,
             4,
             2000,
         )?;
-        int(
+        check_count(
             "surrogate.steps_per_cycle",
             self.steps_per_cycle,
             10,
             1_000_000,
         )?;
-        int("surrogate.newton_max_iter", self.newton_max_iter, 1, 200)?;
-        int("surrogate.max_step_halvings", self.max_step_halvings, 0, 30)?;
-        int(
+        check_count("surrogate.newton_max_iter", self.newton_max_iter, 1, 200)?;
+        check_count("surrogate.max_step_halvings", self.max_step_halvings, 0, 30)?;
+        check_count(
             "surrogate.contact_check_every",
             self.contact_check_every,
             1,
             1_000_000,
         )?;
-        int(
+        check_count(
             "surrogate.frames_per_cycle",
             self.frames_per_cycle,
             1,

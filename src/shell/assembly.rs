@@ -5,7 +5,10 @@ use crate::numerics::sparse::{SolveError, SparseLu};
 use crate::shell::element::{self, ShellMaterial};
 use crate::shell::mesh::ShellMesh;
 use crate::shell::settings::Bending;
+use faer::reborrow::ReborrowMut;
+use faer::{MatMut, MatRef};
 use nalgebra::{Matrix3, Vector3};
+use rayon::prelude::*;
 use std::collections::HashMap;
 
 /// Workspace for one mesh: gradient, Hessian blocks, and the factorization pattern.
@@ -21,6 +24,8 @@ pub struct ShellAssembly {
     /// Bending formulation.
     pub bending: Bending,
     pairs: Vec<(usize, usize)>,
+    /// For each block column j: the slots (i, j) in it, with their row block i.
+    columns: Vec<Vec<(usize, usize)>>,
     /// Gradient of the energy per node [N].
     pub grad: Vec<Vector3<f64>>,
     /// Hessian blocks per slot [N/m].
@@ -99,7 +104,12 @@ impl ShellAssembly {
             }
         }
         let lu = SparseLu::new(3 * n, &entries)?;
+        let mut columns = vec![Vec::new(); n];
+        for (k, &(i, j)) in pairs.iter().enumerate() {
+            columns[j].push((k, i));
+        }
         Ok(ShellAssembly {
+            columns,
             tri_slots,
             hinge_slots,
             patches,
@@ -210,6 +220,42 @@ impl ShellAssembly {
                 membrane + bending
             })
             .collect()
+    }
+
+    /// out = H v for the assembled Hessian H (every node free); `v` and `out` hold 3N values.
+    pub fn hess_apply(&self, v: &[f64], out: &mut [f64]) {
+        out.fill(0.0);
+        for (h, &(i, j)) in self.hess.iter().zip(&self.pairs) {
+            let y = h * Vector3::new(v[3 * j], v[3 * j + 1], v[3 * j + 2]);
+            for p in 0..3 {
+                out[3 * i + p] += y[p];
+            }
+        }
+    }
+
+    /// out = A H for a dense 3N-column matrix A (column-major), in parallel over block columns.
+    pub fn dense_times_hess(&self, a: MatRef<'_, f64>, out: MatMut<'_, f64>) {
+        out.par_col_chunks_mut(3)
+            .zip(self.columns.par_iter())
+            .for_each(|(mut block, column)| {
+                block.fill(0.0);
+                for &(slot, i) in column {
+                    let h = &self.hess[slot];
+                    for q in 0..3 {
+                        let dst = block.rb_mut().col_mut(q).try_as_col_major_mut().expect("column");
+                        let dst = dst.as_slice_mut();
+                        for p in 0..3 {
+                            let c = h[(p, q)];
+                            if c != 0.0 {
+                                let src = a.col(3 * i + p).try_as_col_major().expect("column");
+                                for (d, s) in dst.iter_mut().zip(src.as_slice()) {
+                                    *d += c * s;
+                                }
+                            }
+                        }
+                    }
+                }
+            });
     }
 
     /// Largest gradient component over free nodes [N].

@@ -386,6 +386,25 @@ pub fn magnetic(
     out
 }
 
+/// Current magnetic moment V F M̃ [A m²] of one triangle (the couple on it is this × B), with the
+/// same Kirchhoff–Love map of the reference magnetization as [`magnetic`].
+pub fn magnetic_moment(
+    x0: &[Vector3<f64>; 3],
+    x: &[Vector3<f64>; 3],
+    m_ref: &Vector3<f64>,
+    thickness: f64,
+) -> Vector3<f64> {
+    let r = Reference::new(x0);
+    let n = (x[1] - x[0]).cross(&(x[2] - x[0])).normalize();
+    let in_plane: Vector3<f64> = r
+        .shape_grad
+        .iter()
+        .zip(x)
+        .map(|(g, xi)| xi * g.dot(m_ref))
+        .sum();
+    (in_plane + n * m_ref.dot(&r.normal)) * (r.area * thickness)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

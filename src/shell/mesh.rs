@@ -185,6 +185,20 @@ impl ShellMesh {
             .collect()
     }
 
+    /// Mean distance from each node to its nearest neighbour along the mesh's edges [m].
+    pub fn mean_spacing(&self) -> f64 {
+        let mut nearest = vec![f64::INFINITY; self.nodes.len()];
+        for t in &self.triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let d = (self.nodes[a] - self.nodes[b]).norm();
+                nearest[a] = nearest[a].min(d);
+                nearest[b] = nearest[b].min(d);
+            }
+        }
+        nearest.iter().sum::<f64>() / nearest.len() as f64
+    }
+
     /// Net reference magnetic moment Σ V_t M̃_t [A·m²].
     pub fn total_moment(&self) -> Vector3<f64> {
         self.magnetization

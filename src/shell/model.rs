@@ -1,5 +1,5 @@
-//! The full-order model as a [`Simulator`]. Step 2 provides the solid (static deformation);
-//! swimming and resistance need the Stokes coupling of Step 3.
+//! The full-order model as a [`Simulator`]: the shell's statics (deform), its rigid resistance
+//! and free swimming in Stokes flow ([`crate::fsi`]).
 use crate::design::Design;
 use crate::io::vtk::PolyData;
 use crate::shell::assembly::ShellAssembly;
@@ -10,7 +10,7 @@ use crate::shell::statics::solve_static;
 use crate::sim::{
     Clamp, DeformOutcome, DeformRequest, RunOptions, SimError, SimOutcome, Simulator,
 };
-use crate::stokes::Stokeslets;
+use crate::fsi::run::fluid_for;
 use nalgebra::{Matrix6, Vector3};
 
 /// Thin shell of constant-strain triangles with discrete-shell bending and hard-magnetic loads.
@@ -68,39 +68,22 @@ fn surface(mesh: &ShellMesh, energies: &[f64], x: &[Vector3<f64>]) -> PolyData {
     pd
 }
 
-/// Mean distance from each node to its nearest neighbour along the mesh's edges [m].
-fn mean_spacing(mesh: &ShellMesh) -> f64 {
-    let mut nearest = vec![f64::INFINITY; mesh.nodes.len()];
-    for t in &mesh.triangles {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            let d = (mesh.nodes[a] - mesh.nodes[b]).norm();
-            nearest[a] = nearest[a].min(d);
-            nearest[b] = nearest[b].min(d);
-        }
-    }
-    nearest.iter().sum::<f64>() / nearest.len() as f64
-}
-
 impl Simulator for ShellModel {
     fn name(&self) -> &'static str {
         "full"
     }
 
-    fn simulate(&self, _design: &Design, _run: &RunOptions) -> Result<SimOutcome, SimError> {
-        Err(SimError::Unsupported(
-            "swimming on the full model needs the Stokes coupling (Step 3); use --model surrogate"
-                .into(),
-        ))
+    /// Free swimming in Stokes flow (src/fsi).
+    fn simulate(&self, design: &Design, run: &RunOptions) -> Result<SimOutcome, SimError> {
+        crate::fsi::run::swim(&self.mesh(design)?, design, &self.settings, run)
     }
 
     /// Rigid resistance by regularized Stokeslets on the mesh nodes (the film's mid-surface),
-    /// blob ε = h/2 with h the mean nearest-neighbour node spacing (src/stokes).
+    /// with the blob and wall of the swimming runs (src/stokes).
     fn resistance(&self, design: &Design) -> Result<Matrix6<f64>, SimError> {
         let mesh = self.mesh(design)?;
-        let h = mean_spacing(&mesh);
         let center = mesh.nodes.iter().sum::<Vector3<f64>>() / mesh.nodes.len() as f64;
-        Stokeslets::free(0.5 * h, design.viscosity())
+        fluid_for(&mesh, &mesh.nodes, design, &self.settings)
             .rigid_resistance(&mesh.nodes, &center)
             .map_err(|e| SimError::Setup(e.to_string()))
     }

@@ -20,6 +20,9 @@ pub struct RunOptions {
     pub record_frames: bool,
     /// Rigid rotation applied to the undeformed body at t = 0 (initial tilt).
     pub initial_rotation: Rotation3<f64>,
+    /// Flow planes at the end of the run, this many points a side (models that resolve the
+    /// flow).
+    pub flow_resolution: Option<usize>,
 }
 
 impl Default for RunOptions {
@@ -28,6 +31,7 @@ impl Default for RunOptions {
             cycles: 5,
             record_frames: false,
             initial_rotation: Rotation3::identity(),
+            flow_resolution: None,
         }
     }
 }
@@ -89,6 +93,12 @@ pub struct SimOutcome {
     pub trajectory: Vec<Sample>,
     /// Body snapshots (time, surface) if requested.
     pub frames: Vec<(f64, PolyData)>,
+    /// Fluid velocity on named planes at the end of the run, if requested and resolved.
+    pub flow: Vec<(String, PolyData)>,
+    /// Mean Krylov iterations per step (0 for direct solves).
+    pub mean_krylov_iterations: f64,
+    /// Dense factorizations of the step Jacobian (0 when every solve is a fresh sparse one).
+    pub factorizations: usize,
 }
 
 /// Static shape of a clamped swimmer in a static field.

@@ -11,7 +11,7 @@
 pub mod stokeslet;
 pub mod wall;
 
-pub use stokeslet::{DenseLu, Stokeslets};
+pub use stokeslet::Stokeslets;
 
 /// Why a regularized-Stokeslet solve could not give an answer.
 #[derive(Debug, thiserror::Error)]

@@ -10,9 +10,9 @@
 //! broadside drag +0.4 %, edgewise +3.0 %, torque about a diameter +1.6 %. Every resistance comes
 //! out slightly high, the in-plane ones of a flat body the most.
 use super::StokesError;
-use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
-use faer::linalg::lu::partial_pivoting::{factor, solve};
-use faer::{Conj, Mat, MatRef, Par};
+use crate::numerics::dense::DenseLu;
+use faer::Mat;
+use faer::dyn_stack::{MemBuffer, MemStack};
 use nalgebra::{Matrix3, Matrix6, Vector3};
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -159,11 +159,16 @@ impl Stokeslets {
             return Err(StokesError::NonFiniteCenter);
         }
         let arms: Vec<Vector3<f64>> = x.iter().map(|p| p - center).collect();
-        let mut lu = self.mobility_matrix(x);
+        let mut lu = DenseLu::new(3 * x.len());
+        self.fill_mobility(x, &mut lu.lu);
+        lu.factor().map_err(|p| StokesError::Singular {
+            index: p.index,
+            pivot: p.pivot,
+            largest: p.largest,
+        })?;
         let mut f = rigid_velocities(&arms);
-        let mut dense = DenseLu::new(lu.nrows());
-        dense.factor(lu.as_mut())?;
-        dense.solve(lu.as_ref(), f.as_mut());
+        let mut mem = MemBuffer::new(DenseLu::solve_scratch(lu.lu.nrows(), 6));
+        lu.solve_in_place(f.as_mut(), MemStack::new(&mut mem));
 
         let mut r = Matrix6::zeros();
         for j in 0..6 {
@@ -186,51 +191,6 @@ impl Stokeslets {
     }
 }
 
-/// In-place dense LU (faer, partial pivoting) with its permutation and workspace kept, so that
-/// repeated factorizations and solves of one size allocate nothing.
-pub struct DenseLu {
-    fwd: Vec<usize>,
-    bwd: Vec<usize>,
-    mem: MemBuffer,
-}
-
-impl DenseLu {
-    /// Workspace for n×n matrices and solves with up to 6 right-hand sides.
-    pub fn new(n: usize) -> Self {
-        let par = Par::rayon(0);
-        DenseLu {
-            fwd: vec![0; n],
-            bwd: vec![0; n],
-            mem: MemBuffer::new(StackReq::any_of(&[
-                factor::lu_in_place_scratch::<usize, f64>(n, n, par, Default::default()),
-                solve::solve_in_place_scratch::<usize, f64>(n, 6, par),
-            ])),
-        }
-    }
-
-    /// Factors `a` in place (all rayon threads: about 1.6× faster than sequential on two idle
-    /// cores at n = 6000); rejects unusable pivots.
-    pub fn factor(&mut self, mut a: faer::MatMut<'_, f64>) -> Result<(), StokesError> {
-        let stack = MemStack::new(&mut self.mem);
-        factor::lu_in_place(
-            a.as_mut(),
-            &mut self.fwd,
-            &mut self.bwd,
-            Par::rayon(0),
-            stack,
-            Default::default(),
-        );
-        check_pivots(a.as_ref())
-    }
-
-    /// Solves with the factor `lu` from [`DenseLu::factor`], overwriting `rhs`.
-    pub fn solve(&mut self, lu: MatRef<'_, f64>, rhs: faer::MatMut<'_, f64>) {
-        let stack = MemStack::new(&mut self.mem);
-        let perm = faer::perm::PermRef::new_checked(&self.fwd, &self.bwd, self.fwd.len());
-        solve::solve_in_place_with_conj(lu, lu, perm, Conj::No, rhs, Par::rayon(0), stack);
-    }
-}
-
 fn check_positive(name: &'static str, value: f64) -> Result<(), StokesError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
@@ -241,25 +201,6 @@ fn check_positive(name: &'static str, value: f64) -> Result<(), StokesError> {
 
 fn all_finite(p: &Vector3<f64>) -> bool {
     p.iter().all(|v| v.is_finite())
-}
-
-/// Rejects an LU factor with a non-finite pivot or one at round-off level of the largest.
-fn check_pivots(lu: MatRef<'_, f64>) -> Result<(), StokesError> {
-    let n = lu.nrows();
-    let largest = (0..n).map(|k| lu[(k, k)].abs()).fold(0.0, f64::max);
-    let floor = n as f64 * f64::EPSILON * largest;
-    let unusable = |k: &usize| {
-        let pivot = lu[(*k, *k)].abs();
-        !pivot.is_finite() || pivot <= floor
-    };
-    match (0..n).find(unusable) {
-        Some(index) => Err(StokesError::Singular {
-            index,
-            pivot: lu[(index, index)],
-            largest,
-        }),
-        None => Ok(()),
-    }
 }
 
 /// The six unit rigid-motion velocity fields at the points with lever `arms` (3N×6): columns

@@ -1,0 +1,251 @@
+//! The linear operators of one Newton step: the step Jacobian J = αI + M H, applied matrix-free
+//! (one dense mobility product and one sparse Hessian product), and its preconditioner, a dense
+//! LU of J from an earlier configuration carried along by the body's rigid rotation since then.
+use crate::numerics::dense::{DenseLu, SingularPivot};
+use crate::shell::assembly::ShellAssembly;
+use faer::dyn_stack::{MemStack, StackReq};
+use faer::linalg::matmul::matmul;
+use faer::linalg::temp_mat_scratch;
+use faer::mat::AsMatMut;
+use faer::reborrow::ReborrowMut;
+use faer::matrix_free::{LinOp, Precond};
+use faer::{Accum, Mat, MatMut, MatRef, Par};
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+/// J = α I + M H with M the dense mobility and H the assembled Hessian.
+pub struct Jacobian<'a> {
+    pub alpha: f64,
+    pub mobility: MatRef<'a, f64>,
+    pub asm: &'a ShellAssembly,
+}
+
+impl std::fmt::Debug for Jacobian<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Jacobian(α = {}, n = {})", self.alpha, self.mobility.nrows())
+    }
+}
+
+impl LinOp<f64> for Jacobian<'_> {
+    fn apply_scratch(&self, rhs_ncols: usize, _par: Par) -> StackReq {
+        temp_mat_scratch::<f64>(self.nrows(), rhs_ncols)
+    }
+    fn nrows(&self) -> usize {
+        self.mobility.nrows()
+    }
+    fn ncols(&self) -> usize {
+        self.mobility.nrows()
+    }
+    fn apply(&self, mut out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, stack: &mut MemStack) {
+        let (mut hv, _) = faer::linalg::temp_mat_zeroed::<f64, _, _>(rhs.nrows(), rhs.ncols(), stack);
+        let mut hv = hv.as_mat_mut();
+        for c in 0..rhs.ncols() {
+            let v = rhs.col(c).try_as_col_major().expect("contiguous column");
+            let dst = hv.rb_mut().col_mut(c).try_as_col_major_mut().expect("contiguous column");
+            self.asm.hess_apply(v.as_slice(), dst.as_slice_mut());
+        }
+        matmul(out.rb_mut(), Accum::Replace, self.mobility, hv.as_ref(), 1.0, par);
+        for c in 0..rhs.ncols() {
+            for i in 0..rhs.nrows() {
+                out[(i, c)] += self.alpha * rhs[(i, c)];
+            }
+        }
+    }
+    fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, stack: &mut MemStack) {
+        self.apply(out, rhs, par, stack)
+    }
+}
+
+/// LU of J at a reference configuration x_ref. For the body rotated rigidly by R since then,
+/// J = Q J_ref Qᵀ with Q = diag(R, …, R) (M and the elastic H rotate with the body), so
+/// Q J_ref⁻¹ Qᵀ stays a good approximate inverse through large rotations; deformation and the
+/// magnetic Hessian are what make it drift.
+pub struct Preconditioner {
+    lu: DenseLu,
+    /// α the factor was built with.
+    pub alpha: f64,
+    /// Configuration of the factor.
+    x_ref: Vec<Vector3<f64>>,
+    /// Best-fit rotation from x_ref to the current configuration.
+    rotation: Matrix3<f64>,
+    /// Whether a factor exists.
+    pub ready: bool,
+}
+
+impl std::fmt::Debug for Preconditioner {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Preconditioner(α = {}, ready = {})", self.alpha, self.ready)
+    }
+}
+
+/// Centroid of a point set.
+fn centroid(x: &[Vector3<f64>]) -> Vector3<f64> {
+    x.iter().sum::<Vector3<f64>>() / x.len() as f64
+}
+
+/// Best-fit rotation taking `from` onto `to` (Kabsch): with A = Σ (q − c)(p − c₀)ᵀ = U S Vᵀ,
+/// R = U diag(1, 1, det UVᵀ) Vᵀ maximizes tr(Rᵀ A).
+pub fn best_fit_rotation(from: &[Vector3<f64>], to: &[Vector3<f64>]) -> Rotation3<f64> {
+    let (c0, c1) = (centroid(from), centroid(to));
+    let a: Matrix3<f64> = from
+        .iter()
+        .zip(to)
+        .map(|(p, q)| (q - c1) * (p - c0).transpose())
+        .sum();
+    let svd = a.svd(true, true);
+    let (u, v_t) = (svd.u.expect("U"), svd.v_t.expect("Vᵀ"));
+    let d = (u * v_t).determinant().signum();
+    Rotation3::from_matrix_unchecked(u * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d)) * v_t)
+}
+
+impl Preconditioner {
+    /// Workspace for N nodes; no factor yet.
+    pub fn new(nodes: usize) -> Self {
+        Preconditioner {
+            lu: DenseLu::new(3 * nodes),
+            alpha: 0.0,
+            x_ref: vec![Vector3::zeros(); nodes],
+            rotation: Matrix3::identity(),
+            ready: false,
+        }
+    }
+
+    /// Factors J = αI + M H at configuration `x`.
+    pub fn refactor(
+        &mut self,
+        jac: &Jacobian<'_>,
+        x: &[Vector3<f64>],
+    ) -> Result<(), SingularPivot> {
+        self.ready = false;
+        jac.asm.dense_times_hess(jac.mobility, self.lu.lu.as_mut());
+        for i in 0..self.lu.lu.nrows() {
+            self.lu.lu[(i, i)] += jac.alpha;
+        }
+        self.lu.factor()?;
+        self.alpha = jac.alpha;
+        self.x_ref.copy_from_slice(x);
+        self.rotation = Matrix3::identity();
+        self.ready = true;
+        Ok(())
+    }
+
+    /// Follows the body to configuration `x`.
+    pub fn track(&mut self, x: &[Vector3<f64>]) {
+        self.rotation = *best_fit_rotation(&self.x_ref, x).matrix();
+    }
+
+    fn rotate(&self, mut v: MatMut<'_, f64>, transpose: bool) {
+        let r = if transpose {
+            self.rotation.transpose()
+        } else {
+            self.rotation
+        };
+        for c in 0..v.ncols() {
+            for k in 0..v.nrows() / 3 {
+                let w = r * Vector3::new(v[(3 * k, c)], v[(3 * k + 1, c)], v[(3 * k + 2, c)]);
+                for p in 0..3 {
+                    v[(3 * k + p, c)] = w[p];
+                }
+            }
+        }
+    }
+}
+
+impl LinOp<f64> for Preconditioner {
+    fn apply_scratch(&self, rhs_ncols: usize, _par: Par) -> StackReq {
+        DenseLu::solve_scratch(self.nrows(), rhs_ncols)
+    }
+    fn nrows(&self) -> usize {
+        self.lu.lu.nrows()
+    }
+    fn ncols(&self) -> usize {
+        self.lu.lu.nrows()
+    }
+    fn apply(&self, mut out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _par: Par, stack: &mut MemStack) {
+        out.copy_from(rhs);
+        self.rotate(out.rb_mut(), true);
+        self.lu.solve_in_place(out.rb_mut(), stack);
+        self.rotate(out, false);
+    }
+    fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, stack: &mut MemStack) {
+        self.apply(out, rhs, par, stack)
+    }
+}
+
+impl Precond<f64> for Preconditioner {}
+
+/// A column vector of 3N values from node vectors.
+pub fn to_column(v: &[Vector3<f64>], out: &mut Mat<f64>) {
+    for (k, p) in v.iter().enumerate() {
+        for d in 0..3 {
+            out[(3 * k + d, 0)] = p[d];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::design_file::load_design;
+    use crate::shell::element::ShellMaterial;
+    use crate::shell::mesh::mesh_design;
+    use crate::stokes::Stokeslets;
+    use faer::dyn_stack::MemBuffer;
+    use nalgebra::Rotation3;
+
+    /// A bent drag-induced film, coarse mesh, with its assembled Hessian and mobility.
+    fn setup() -> (crate::shell::mesh::ShellMesh, Vec<Vector3<f64>>, ShellAssembly, Mat<f64>) {
+        let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("designs/drag-induced.toml");
+        let d = load_design(&path, &[]).unwrap();
+        let mesh = mesh_design(&d, 0.1 * d.length()).unwrap();
+        let x: Vec<Vector3<f64>> = mesh
+            .nodes
+            .iter()
+            .map(|p| p + Vector3::new(0.0, 0.0, 0.05 * (p.x / d.length() * 3.0).sin() * d.length()))
+            .collect();
+        let mut asm = ShellAssembly::new(&mesh).unwrap();
+        let mat = ShellMaterial {
+            youngs_modulus: d.youngs_modulus(),
+            poisson_ratio: d.material.poisson_ratio,
+            thickness: d.thickness(),
+        };
+        asm.assemble(&mesh, &mat, &x, &Vector3::new(0.0, 0.01, 0.01));
+        let m = Stokeslets::free(0.5 * mesh.mean_spacing(), d.viscosity()).mobility_matrix(&x);
+        (mesh, x, asm, m)
+    }
+
+    /// The matrix-free Jacobian equals αI + M H formed densely, and the fresh preconditioner
+    /// inverts it; carried through a rigid rotation of the body it still does.
+    #[test]
+    fn jacobian_and_preconditioner_agree_with_the_dense_system() {
+        let (_, x, asm, m) = setup();
+        let n = m.nrows();
+        let alpha = 37.0;
+        let jac = Jacobian { alpha, mobility: m.as_ref(), asm: &asm };
+        let mut dense = Mat::zeros(n, n);
+        asm.dense_times_hess(m.as_ref(), dense.as_mut());
+        for i in 0..n {
+            dense[(i, i)] += alpha;
+        }
+        let v = Mat::from_fn(n, 1, |i, _| ((i * 7919) % 13) as f64 - 6.0);
+        let mut mem = MemBuffer::new(jac.apply_scratch(1, Par::Seq).or(DenseLu::solve_scratch(n, 1)));
+        let mut jv = Mat::zeros(n, 1);
+        jac.apply(jv.as_mut(), v.as_ref(), Par::Seq, MemStack::new(&mut mem));
+        let expected = &dense * &v;
+        assert!((&jv - &expected).norm_l2() < 1e-12 * expected.norm_l2());
+
+        let mut pre = Preconditioner::new(x.len());
+        pre.refactor(&jac, &x).unwrap();
+        pre.track(&x);
+        let mut back = Mat::zeros(n, 1);
+        pre.apply(back.as_mut(), jv.as_ref(), Par::Seq, MemStack::new(&mut mem));
+        assert!((&back - &v).norm_l2() < 1e-8 * v.norm_l2(), "P⁻¹ J v ≠ v");
+        // Rotate the body: J' = Q J Qᵀ exactly for the mobility; P⁻¹ must follow.
+        let r = Rotation3::from_scaled_axis(Vector3::new(0.3, -1.1, 0.7));
+        let xr: Vec<_> = x.iter().map(|p| r * p).collect();
+        pre.track(&xr);
+        let q = |w: &Mat<f64>| Mat::from_fn(n, 1, |i, _| (r * Vector3::new(w[(3 * (i / 3), 0)], w[(3 * (i / 3) + 1, 0)], w[(3 * (i / 3) + 2, 0)]))[i % 3]);
+        let mut back = Mat::zeros(n, 1);
+        pre.apply(back.as_mut(), q(&jv).as_ref(), Par::Seq, MemStack::new(&mut mem));
+        assert!((&back - &q(&v)).norm_l2() < 1e-8 * v.norm_l2(), "rotation not followed");
+    }
+}

@@ -1,0 +1,286 @@
+//! A swimming run of the full model: the stepper driven through the field protocol, with the
+//! metrics, regimes, frames and flow planes every model reports (see [`crate::sim`]).
+use crate::design::Design;
+use crate::fsi::operator::best_fit_rotation;
+use crate::fsi::{FsiOptions, FsiStepper, StepFailure};
+use crate::io::vtk::PolyData;
+use crate::shell::assembly::ShellAssembly;
+use crate::shell::element::{ShellMaterial, magnetic_moment};
+use crate::shell::mesh::ShellMesh;
+use crate::shell::settings::ShellSettings;
+use crate::sim::{RunOptions, Sample, SimError, SimOutcome, SimStatus, SwimMetrics, classify};
+use crate::stokes::Stokeslets;
+use nalgebra::{UnitQuaternion, Vector3};
+use rayon::prelude::*;
+
+/// The fluid of a run: blob ε = `blob_over_spacing`·h on the mesh spacing h, and the optional
+/// wall `wall_gap_over_l`·L below the film's lowest point.
+pub fn fluid_for(mesh: &ShellMesh, x: &[Vector3<f64>], design: &Design, s: &ShellSettings) -> Stokeslets {
+    let lowest = x.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+    Stokeslets {
+        eps: s.blob_over_spacing * mesh.mean_spacing(),
+        mu: design.viscosity(),
+        wall_z: s.wall_gap_over_l.map(|g| lowest - g * design.length()),
+    }
+}
+
+/// Node weights (a third of each adjacent triangle's area, normalised): the material centroid
+/// of the film is Σ wᵢ xᵢ.
+fn node_weights(mesh: &ShellMesh) -> Vec<f64> {
+    let mut w = vec![0.0; mesh.nodes.len()];
+    let total = mesh.area();
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        let a = mesh.triangle_area(t) / (3.0 * total);
+        for &i in tri {
+            w[i] += a;
+        }
+    }
+    w
+}
+
+/// Smallest distance between mid-surface nodes more than three thicknesses apart in the reference
+/// film (nodes closer than that are neighbours on the film, not contacts) [m].
+fn min_node_distance(reference: &[Vector3<f64>], x: &[Vector3<f64>], h: f64) -> f64 {
+    let exclusion2 = (3.0 * h).powi(2);
+    (0..x.len())
+        .into_par_iter()
+        .map(|i| {
+            (i + 1..x.len())
+                .filter(|&j| (reference[i] - reference[j]).norm_squared() > exclusion2)
+                .map(|j| (x[i] - x[j]).norm_squared())
+                .fold(f64::INFINITY, f64::min)
+        })
+        .reduce(|| f64::INFINITY, f64::min)
+        .sqrt()
+}
+
+/// Net magnetic moment of the film at `x` [A m²].
+fn net_moment(mesh: &ShellMesh, x: &[Vector3<f64>]) -> Vector3<f64> {
+    mesh.triangles
+        .iter()
+        .zip(&mesh.magnetization)
+        .filter(|(_, m)| m.norm_squared() > 0.0)
+        .map(|(t, m)| magnetic_moment(&t.map(|i| mesh.nodes[i]), &t.map(|i| x[i]), m, mesh.thickness))
+        .sum()
+}
+
+/// The deformed film for VTK, with the magnetization of each triangle.
+fn film(mesh: &ShellMesh, x: &[Vector3<f64>]) -> PolyData {
+    let mut pd = PolyData {
+        points: x.iter().map(|p| [p.x, p.y, p.z]).collect(),
+        polygons: mesh.triangles.iter().map(|t| t.to_vec()).collect(),
+        ..Default::default()
+    };
+    pd.cell_scalars.push((
+        "magnetization_ka_per_m".into(),
+        mesh.magnetization.iter().map(|m| m.norm() * 1e-3).collect(),
+    ));
+    pd
+}
+
+/// Velocity on the front (x–z), top (x–y) and side (y–z) planes through the centroid `c`, each
+/// a `res`×`res` grid spanning 2L, as quads with point data `velocity` [m/s] and `speed` [m/s].
+pub fn flow_planes(
+    fluid: &Stokeslets,
+    x: &[Vector3<f64>],
+    f: &[Vector3<f64>],
+    c: &Vector3<f64>,
+    length: f64,
+    res: usize,
+) -> Vec<(&'static str, PolyData)> {
+    let axes = [("front", 0, 2), ("top", 0, 1), ("side", 1, 2)];
+    axes.iter()
+        .map(|&(name, a, b)| {
+            let points: Vec<Vector3<f64>> = (0..res * res)
+                .map(|k| {
+                    let (i, j) = (k % res, k / res);
+                    let mut p = *c;
+                    p[a] += length * (2.0 * i as f64 / (res - 1) as f64 - 1.0);
+                    p[b] += length * (2.0 * j as f64 / (res - 1) as f64 - 1.0);
+                    p
+                })
+                .collect();
+            let u = fluid.velocity(&points, x, f);
+            let mut pd = PolyData {
+                points: points.iter().map(|p| [p.x, p.y, p.z]).collect(),
+                polygons: (0..(res - 1) * (res - 1))
+                    .map(|k| {
+                        let (i, j) = (k % (res - 1), k / (res - 1));
+                        let q = j * res + i;
+                        vec![q, q + 1, q + res + 1, q + res]
+                    })
+                    .collect(),
+                ..Default::default()
+            };
+            pd.point_scalars
+                .push(("speed".into(), u.iter().map(|v| v.norm()).collect()));
+            pd.point_vectors
+                .push(("velocity".into(), u.iter().map(|v| [v.x, v.y, v.z]).collect()));
+            (name, pd)
+        })
+        .collect()
+}
+
+/// Swims `design` on `mesh` with the full model.
+pub fn swim(
+    mesh: &ShellMesh,
+    design: &Design,
+    s: &ShellSettings,
+    run: &RunOptions,
+) -> Result<SimOutcome, SimError> {
+    let mat = ShellMaterial {
+        youngs_modulus: design.youngs_modulus(),
+        poisson_ratio: design.material.poisson_ratio,
+        thickness: design.thickness(),
+    };
+    let mut asm = ShellAssembly::new(mesh).map_err(|e| SimError::Setup(e.to_string()))?;
+    asm.bending = s.bending;
+    let weights = node_weights(mesh);
+    let centroid = |x: &[Vector3<f64>]| -> Vector3<f64> {
+        x.iter().zip(&weights).map(|(p, w)| p * *w).sum()
+    };
+    let c0 = centroid(&mesh.nodes);
+    let x0: Vec<Vector3<f64>> = mesh
+        .nodes
+        .iter()
+        .map(|p| c0 + run.initial_rotation * (p - c0))
+        .collect();
+    let fluid = fluid_for(mesh, &x0, design, s);
+    fluid.check().map_err(|e| SimError::Setup(e.to_string()))?;
+    let l = design.length();
+    let opts = FsiOptions {
+        newton_tol: s.swim_newton_tol,
+        newton_max_iter: s.swim_newton_max_iter,
+        krylov_tol: s.krylov_tol,
+        krylov_max_iter: s.krylov_max_iter,
+        length: l,
+    };
+    let mut st = FsiStepper::new(mesh, mat, asm, fluid, opts, x0);
+    let n = s.steps_per_cycle;
+    let period = design.period();
+    let dt = period / n as f64;
+    let h = design.thickness();
+    let frame_every = (n / s.frames_per_cycle).max(1);
+    let sample = |t: f64, x: &[Vector3<f64>]| {
+        let c = centroid(x);
+        let o = UnitQuaternion::from_rotation_matrix(&best_fit_rotation(&mesh.nodes, x));
+        Sample {
+            t,
+            centroid: [c.x, c.y, c.z],
+            orientation: [o.w, o.i, o.j, o.k],
+        }
+    };
+    let mut trajectory = vec![sample(0.0, &st.x)];
+    let mut frames = Vec::new();
+    if run.record_frames {
+        frames.push((0.0, film(mesh, &st.x)));
+    }
+    let mut x_at_cycle = vec![trajectory[0].centroid[0]];
+    let mut min_dist = min_node_distance(&mesh.nodes, &st.x, h);
+    let (mut status, mut status_at, mut detail) = (None, None, None);
+    let (mut align_sum, mut align_n) = (0.0, 0usize);
+    let mut steps = 0usize;
+    'cycles: for cycle in 0..run.cycles {
+        for i in 0..n {
+            let t0 = (cycle * n + i) as f64 * dt;
+            let t = t0 + dt;
+            if let Err(e) = robust_step(&mut st, design, t0, dt, s.max_step_halvings) {
+                status = Some(SimStatus::Diverged);
+                status_at = Some((cycle + 1, t));
+                detail = Some(format!("{e:?}"));
+                break 'cycles;
+            }
+            steps += 1;
+            trajectory.push(sample(t, &st.x));
+            if run.record_frames && (i + 1) % frame_every == 0 {
+                frames.push((t, film(mesh, &st.x)));
+            }
+            if (i + 1) % s.contact_check_every == 0 || i + 1 == n {
+                let d = min_node_distance(&mesh.nodes, &st.x, h);
+                min_dist = min_dist.min(d);
+                if d < h {
+                    status = Some(SimStatus::SelfContact);
+                    status_at = Some((cycle + 1, t));
+                    break 'cycles;
+                }
+            }
+            if cycle + 1 == run.cycles {
+                let (m, b) = (net_moment(mesh, &st.x), design.field.value(t));
+                if m.norm() > 0.0 && b.norm() > 0.0 {
+                    align_sum += m.dot(&b) / (m.norm() * b.norm());
+                    align_n += 1;
+                }
+            }
+        }
+        x_at_cycle.push(centroid(&st.x).x);
+    }
+    let clearance = if min_dist.is_finite() {
+        min_dist / h - 1.0
+    } else {
+        f64::MAX
+    };
+    let alignment = if align_n > 0 {
+        align_sum / align_n as f64
+    } else {
+        0.0
+    };
+    let metrics = SwimMetrics::from_cycles(
+        &x_at_cycle,
+        design.l_bar(),
+        design.frequency(),
+        clearance,
+        alignment,
+    );
+    let status = status.unwrap_or_else(|| classify(&metrics, s.thresholds()));
+    let flow = match run.flow_resolution {
+        Some(res) if status != SimStatus::Diverged => {
+            let t_end = trajectory.last().map_or(0.0, |p| p.t);
+            let x = st.x.clone();
+            let f = st.fluid_forces(&x, &design.field.value(t_end));
+            flow_planes(st.fluid(), &x, &f, &centroid(&x), l, res)
+                .into_iter()
+                .map(|(name, pd)| (name.to_string(), pd))
+                .collect()
+        }
+        _ => Vec::new(),
+    };
+    Ok(SimOutcome {
+        status,
+        status_at,
+        status_detail: detail,
+        metrics,
+        steps,
+        mean_newton_iterations: st.stats.newton_iterations as f64 / steps.max(1) as f64,
+        trajectory,
+        frames,
+        flow,
+        mean_krylov_iterations: st.stats.krylov_iterations as f64 / steps.max(1) as f64,
+        factorizations: st.stats.factorizations,
+    })
+}
+
+/// One step of `dt`, retried as 2^m backward-Euler substeps after a failure.
+fn robust_step(
+    st: &mut FsiStepper<'_>,
+    design: &Design,
+    t0: f64,
+    dt: f64,
+    halvings: usize,
+) -> Result<(), StepFailure> {
+    let err = match st.step(dt, &design.field.value(t0 + dt)) {
+        Ok(()) => return Ok(()),
+        Err(e) => e,
+    };
+    let (x, prev) = (st.x.clone(), st.history().map(<[_]>::to_vec));
+    for m in 1..=halvings {
+        st.restore(x.clone(), None);
+        let n = 1usize << m;
+        let h = dt / n as f64;
+        if (1..=n).all(|k| st.step(h, &design.field.value(t0 + h * k as f64)).is_ok()) {
+            st.reset_history();
+            return Ok(());
+        }
+    }
+    st.restore(x, prev);
+    Err(err)
+}

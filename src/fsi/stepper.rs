@@ -1,0 +1,267 @@
+//! Implicit time stepping of the shell in Stokes flow (mobility form).
+//!
+//! No inertia: every node pushes on the fluid with the elastic + magnetic force on it,
+//! f = −∇U(x, B(t)), and moves with the fluid (no slip on the mid-surface): ẋ = M(x) f, M the
+//! regularized-Stokeslet mobility. A uniform field exerts no net force and internal forces sum
+//! to zero, so Σ f = 0: the body is force-free and swims freely; the field's couple is the only
+//! net load.
+//!
+//! BDF2 (backward Euler on the first step and after a failure), with M frozen at the
+//! extrapolated predictor x̃ = 2xₙ − xₙ₋₁ (second-order consistent), and the stiff elasticity
+//! fully implicit: r(x) = α(x − x̂) + M ∇U(x) = 0 with α = 3/(2Δt), x̂ = (4xₙ − xₙ₋₁)/3, solved by
+//! Newton. Each Newton system (αI + M H) δ = −r is solved by BiCGSTAB (faer) with the
+//! [`Preconditioner`]: a dense LU of the Jacobian reused across steps and Newton iterations, and
+//! refreshed only when BiCGSTAB needs more than `krylov_max_iter` iterations.
+use crate::fsi::operator::{Jacobian, Preconditioner, to_column};
+use crate::shell::assembly::ShellAssembly;
+use crate::shell::element::ShellMaterial;
+use crate::shell::mesh::ShellMesh;
+use crate::stokes::Stokeslets;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::matmul::matmul;
+use faer::matrix_free::bicgstab::{BicgParams, bicgstab, bicgstab_scratch};
+use faer::matrix_free::{IdentityPrecond, InitialGuessStatus};
+use faer::{Accum, Mat, Par};
+use nalgebra::Vector3;
+
+/// Solver controls of the swimming stepper.
+#[derive(Debug, Clone, Copy)]
+pub struct FsiOptions {
+    /// Newton tolerance on the update, relative to `length`.
+    pub newton_tol: f64,
+    pub newton_max_iter: usize,
+    /// BiCGSTAB relative residual.
+    pub krylov_tol: f64,
+    /// BiCGSTAB iterations before the preconditioner is refactored.
+    pub krylov_max_iter: usize,
+    /// Body length L [m], the scale of `newton_tol`.
+    pub length: f64,
+}
+
+/// Why a step failed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepFailure {
+    /// Newton did not converge within its iteration cap.
+    NoConvergence { residual_step: f64 },
+    /// A non-finite position, force or residual appeared.
+    NonFinite,
+    /// The Jacobian could not be factored, or BiCGSTAB failed with a fresh factor.
+    LinearSolve(String),
+}
+
+/// Work counters since construction.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct FsiStats {
+    pub newton_iterations: usize,
+    pub krylov_iterations: usize,
+    pub factorizations: usize,
+}
+
+/// The swimming shell: mesh, material, fluid, state and every buffer of the hot loop.
+pub struct FsiStepper<'a> {
+    mesh: &'a ShellMesh,
+    mat: ShellMaterial,
+    asm: ShellAssembly,
+    fluid: Stokeslets,
+    opts: FsiOptions,
+    /// Current node positions [m].
+    pub x: Vec<Vector3<f64>>,
+    prev: Option<Vec<Vector3<f64>>>,
+    mobility: Mat<f64>,
+    pre: Preconditioner,
+    y: Vec<Vector3<f64>>,
+    xhat: Vec<Vector3<f64>>,
+    col: Mat<f64>,
+    rhs: Mat<f64>,
+    delta: Mat<f64>,
+    mem: Option<MemBuffer>,
+    pub stats: FsiStats,
+    /// Newton iterations of the last step.
+    pub last_iterations: usize,
+}
+
+impl<'a> FsiStepper<'a> {
+    /// Stepper starting at positions `x0` [m].
+    pub fn new(
+        mesh: &'a ShellMesh,
+        mat: ShellMaterial,
+        asm: ShellAssembly,
+        fluid: Stokeslets,
+        opts: FsiOptions,
+        x0: Vec<Vector3<f64>>,
+    ) -> Self {
+        let n = x0.len();
+        FsiStepper {
+            mesh,
+            mat,
+            asm,
+            fluid,
+            opts,
+            prev: None,
+            mobility: Mat::zeros(3 * n, 3 * n),
+            pre: Preconditioner::new(n),
+            y: x0.clone(),
+            xhat: x0.clone(),
+            x: x0,
+            col: Mat::zeros(3 * n, 1),
+            rhs: Mat::zeros(3 * n, 1),
+            delta: Mat::zeros(3 * n, 1),
+            mem: None,
+            stats: FsiStats::default(),
+            last_iterations: 0,
+        }
+    }
+
+    /// Forgets the previous step, so that the next one is backward Euler.
+    pub fn reset_history(&mut self) {
+        self.prev = None;
+    }
+
+    /// Positions of the previous step, if BDF2 history exists.
+    pub fn history(&self) -> Option<&[Vector3<f64>]> {
+        self.prev.as_deref()
+    }
+
+    /// Restores a state and its history (after a failed step).
+    pub fn restore(&mut self, x: Vec<Vector3<f64>>, prev: Option<Vec<Vector3<f64>>>) {
+        self.x = x;
+        self.prev = prev;
+    }
+
+    /// Force each node exerts on the fluid at positions `x` in field `b` [N]: −∇U.
+    pub fn fluid_forces(&mut self, x: &[Vector3<f64>], b: &Vector3<f64>) -> Vec<Vector3<f64>> {
+        self.asm.assemble(self.mesh, &self.mat, x, b);
+        self.asm.grad.iter().map(|g| -g).collect()
+    }
+
+    /// The fluid model.
+    pub fn fluid(&self) -> &Stokeslets {
+        &self.fluid
+    }
+
+    /// Advances by `dt` [s] to the field `b` [T] at the new time.
+    pub fn step(&mut self, dt: f64, b: &Vector3<f64>) -> Result<(), StepFailure> {
+        let alpha = match &self.prev {
+            Some(p) => {
+                for ((y, xh), (x, q)) in self.y.iter_mut().zip(&mut self.xhat).zip(self.x.iter().zip(p)) {
+                    *y = 2.0 * x - q;
+                    *xh = (4.0 * x - q) / 3.0;
+                }
+                1.5 / dt
+            }
+            None => {
+                self.y.copy_from_slice(&self.x);
+                self.xhat.copy_from_slice(&self.x);
+                1.0 / dt
+            }
+        };
+        self.fluid.fill_mobility(&self.y, &mut self.mobility);
+        let tol = self.opts.newton_tol * self.opts.length;
+        let mut last = f64::INFINITY;
+        for it in 0..self.opts.newton_max_iter {
+            self.asm.assemble(self.mesh, &self.mat, &self.y, b);
+            // r = α (y − x̂) + M ∇U.
+            to_column(&self.asm.grad, &mut self.col);
+            matmul(self.rhs.as_mut(), Accum::Replace, self.mobility.as_ref(), self.col.as_ref(), -1.0, Par::rayon(0));
+            for (k, (y, xh)) in self.y.iter().zip(&self.xhat).enumerate() {
+                for d in 0..3 {
+                    self.rhs[(3 * k + d, 0)] -= alpha * (y[d] - xh[d]);
+                }
+            }
+            if !(0..self.rhs.nrows()).all(|i| self.rhs[(i, 0)].is_finite()) {
+                return Err(StepFailure::NonFinite);
+            }
+            self.solve_newton(alpha)?;
+            let mut step = 0.0f64;
+            for (k, y) in self.y.iter_mut().enumerate() {
+                for d in 0..3 {
+                    let dv = self.delta[(3 * k + d, 0)];
+                    y[d] += dv;
+                    step = step.max(dv.abs());
+                }
+            }
+            self.stats.newton_iterations += 1;
+            if !step.is_finite() {
+                return Err(StepFailure::NonFinite);
+            }
+            last = step;
+            if step < tol {
+                self.last_iterations = it + 1;
+                let old = std::mem::replace(&mut self.x, self.y.clone());
+                self.prev = Some(old);
+                return Ok(());
+            }
+        }
+        Err(StepFailure::NoConvergence { residual_step: last / self.opts.length })
+    }
+
+    /// Solves (αI + M H) δ = rhs into `delta`, refactoring the preconditioner when it has gone
+    /// stale.
+    fn solve_newton(&mut self, alpha: f64) -> Result<(), StepFailure> {
+        let stale = !self.pre.ready || (self.pre.alpha / alpha - 1.0).abs() > 0.25;
+        let mut fresh = false;
+        if stale {
+            self.refactor(alpha)?;
+            fresh = true;
+        }
+        loop {
+            self.pre.track(&self.y);
+            let jac = Jacobian {
+                alpha,
+                mobility: self.mobility.as_ref(),
+                asm: &self.asm,
+            };
+            let ident = IdentityPrecond { dim: jac.mobility.nrows() };
+            let mem = self.mem.get_or_insert_with(|| {
+                MemBuffer::new(bicgstab_scratch(ident, &self.pre, &jac, 1, Par::rayon(0)))
+            });
+            let mut params = BicgParams::default();
+            // faer 0.24 leaves the residual uninitialised with `InitialGuessStatus::Zero`, so the
+            // zero start goes in as a possibly non-zero guess (one extra product).
+            params.initial_guess = InitialGuessStatus::MaybeNonZero;
+            params.rel_tolerance = self.opts.krylov_tol;
+            params.max_iters = self.opts.krylov_max_iter;
+            self.delta.fill(0.0);
+            let result = bicgstab(
+                self.delta.as_mut(),
+                ident,
+                &self.pre,
+                &jac,
+                self.rhs.as_ref(),
+                params,
+                |_| {},
+                Par::rayon(0),
+                MemStack::new(mem),
+            );
+            match result {
+                Ok(info) => {
+                    self.stats.krylov_iterations += info.iter_count;
+                    return Ok(());
+                }
+                Err(e) if fresh => {
+                    return Err(StepFailure::LinearSolve(format!(
+                        "BiCGSTAB with a fresh factor: {e:?}"
+                    )));
+                }
+                Err(_) => {
+                    self.stats.krylov_iterations += self.opts.krylov_max_iter;
+                    self.refactor(alpha)?;
+                    fresh = true;
+                }
+            }
+        }
+    }
+
+    fn refactor(&mut self, alpha: f64) -> Result<(), StepFailure> {
+        let jac = Jacobian {
+            alpha,
+            mobility: self.mobility.as_ref(),
+            asm: &self.asm,
+        };
+        self.pre
+            .refactor(&jac, &self.y)
+            .map_err(|p| StepFailure::LinearSolve(format!("singular step Jacobian: {p:?}")))?;
+        self.stats.factorizations += 1;
+        Ok(())
+    }
+}
