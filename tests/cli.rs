@@ -182,11 +182,83 @@ fn full_model_bad_mesh_request_and_unsupported_commands() {
         &out,
         &["element_size", "allowed"],
     );
+    // Flow planes need the full model and an output directory.
     assert_bad(
-        &["simulate", d, "--model", "full", "--out", o],
+        &["simulate", d, "--flow", "11", "--out", o],
         &out,
-        &["Step 3"],
+        &["--flow", "--model full"],
     );
+    assert_bad(
+        &["simulate", d, "--model", "full", "--flow", "11"],
+        &out,
+        &["--flow", "--out"],
+    );
+}
+
+/// The full model reports the same JSON fields as the surrogate, writes the same files plus the
+/// flow planes, and a run whose steps cannot converge is a `diverged` status with finite numbers.
+#[test]
+fn full_model_simulate_matches_the_surrogate_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |model: &str, extra: &[&str]| -> serde_json::Value {
+        let mut args = vec![
+            "simulate",
+            "designs/drag-induced.toml",
+            "--model",
+            model,
+            "--cycles",
+            "1",
+            "--json",
+            "--set",
+            "full.element_size_over_l=0.12",
+            "--set",
+            "full.steps_per_cycle=20",
+        ];
+        args.extend_from_slice(extra);
+        let o = magswim(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let out = dir.path().join("full");
+    let full = run("full", &["--out", out.to_str().unwrap(), "--flow", "9"]);
+    let surrogate = run("surrogate", &[]);
+    let keys = |v: &serde_json::Value| {
+        let mut k: Vec<String> = v.as_object().unwrap().keys().cloned().collect();
+        k.sort();
+        k
+    };
+    assert_eq!(keys(&full), keys(&surrogate));
+    assert_eq!(full["model"], "full");
+    for f in [
+        "trajectory.csv",
+        "summary.json",
+        "body.pvd",
+        "flow_front.vtp",
+        "flow_top.vtp",
+        "flow_side.vtp",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    // One Newton iteration at an unreachable tolerance and no step halving: diverged.
+    let bad = run(
+        "full",
+        &[
+            "--set",
+            "full.swim_newton_max_iter=1",
+            "--set",
+            "full.swim_newton_tol=1e-12",
+            "--set",
+            "full.max_step_halvings=0",
+        ],
+    );
+    assert_eq!(bad["status"], "diverged", "{bad}");
+    assert!(
+        bad["status_detail"]
+            .as_str()
+            .unwrap()
+            .contains("NoConvergence")
+    );
+    assert!(bad["blpc"].as_f64().unwrap().is_finite());
 }
 
 #[test]

@@ -102,7 +102,9 @@ fn sphere_near_a_wall_matches_brenner_and_faxen() {
         let normal = r[(2, 2)] / free[(2, 2)];
         let parallel = r[(0, 0)] / free[(0, 0)];
         let (bn, fx) = (brenner(d), faxen(1.0 / d));
-        eprintln!("d = {d}a: normal {normal:.4} (Brenner {bn:.4}), parallel {parallel:.4} (Faxén {fx:.4})");
+        eprintln!(
+            "d = {d}a: normal {normal:.4} (Brenner {bn:.4}), parallel {parallel:.4} (Faxén {fx:.4})"
+        );
         assert!(
             (normal / bn - 1.0).abs() < 0.015,
             "d = {d}a: normal {normal:.4} vs Brenner {bn:.4}"

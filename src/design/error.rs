@@ -44,7 +44,12 @@ impl DesignError {
 
 /// Checks `lo < value <= hi` style bounds with a message naming the field.
 /// Checks that the count `value` of `field` lies in [lo, hi].
-pub(crate) fn check_count(field: &str, value: usize, lo: usize, hi: usize) -> Result<(), DesignError> {
+pub(crate) fn check_count(
+    field: &str,
+    value: usize,
+    lo: usize,
+    hi: usize,
+) -> Result<(), DesignError> {
     if (lo..=hi).contains(&value) {
         Ok(())
     } else {

@@ -7,8 +7,8 @@ use faer::dyn_stack::{MemStack, StackReq};
 use faer::linalg::matmul::matmul;
 use faer::linalg::temp_mat_scratch;
 use faer::mat::AsMatMut;
-use faer::reborrow::ReborrowMut;
 use faer::matrix_free::{LinOp, Precond};
+use faer::reborrow::ReborrowMut;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
@@ -21,7 +21,12 @@ pub struct Jacobian<'a> {
 
 impl std::fmt::Debug for Jacobian<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Jacobian(α = {}, n = {})", self.alpha, self.mobility.nrows())
+        write!(
+            f,
+            "Jacobian(α = {}, n = {})",
+            self.alpha,
+            self.mobility.nrows()
+        )
     }
 }
 
@@ -35,22 +40,46 @@ impl LinOp<f64> for Jacobian<'_> {
     fn ncols(&self) -> usize {
         self.mobility.nrows()
     }
-    fn apply(&self, mut out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, stack: &mut MemStack) {
-        let (mut hv, _) = faer::linalg::temp_mat_zeroed::<f64, _, _>(rhs.nrows(), rhs.ncols(), stack);
+    fn apply(
+        &self,
+        mut out: MatMut<'_, f64>,
+        rhs: MatRef<'_, f64>,
+        par: Par,
+        stack: &mut MemStack,
+    ) {
+        let (mut hv, _) =
+            faer::linalg::temp_mat_zeroed::<f64, _, _>(rhs.nrows(), rhs.ncols(), stack);
         let mut hv = hv.as_mat_mut();
         for c in 0..rhs.ncols() {
             let v = rhs.col(c).try_as_col_major().expect("contiguous column");
-            let dst = hv.rb_mut().col_mut(c).try_as_col_major_mut().expect("contiguous column");
+            let dst = hv
+                .rb_mut()
+                .col_mut(c)
+                .try_as_col_major_mut()
+                .expect("contiguous column");
             self.asm.hess_apply(v.as_slice(), dst.as_slice_mut());
         }
-        matmul(out.rb_mut(), Accum::Replace, self.mobility, hv.as_ref(), 1.0, par);
+        matmul(
+            out.rb_mut(),
+            Accum::Replace,
+            self.mobility,
+            hv.as_ref(),
+            1.0,
+            par,
+        );
         for c in 0..rhs.ncols() {
             for i in 0..rhs.nrows() {
                 out[(i, c)] += self.alpha * rhs[(i, c)];
             }
         }
     }
-    fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, stack: &mut MemStack) {
+    fn conj_apply(
+        &self,
+        out: MatMut<'_, f64>,
+        rhs: MatRef<'_, f64>,
+        par: Par,
+        stack: &mut MemStack,
+    ) {
         self.apply(out, rhs, par, stack)
     }
 }
@@ -73,7 +102,11 @@ pub struct Preconditioner {
 
 impl std::fmt::Debug for Preconditioner {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Preconditioner(α = {}, ready = {})", self.alpha, self.ready)
+        write!(
+            f,
+            "Preconditioner(α = {}, ready = {})",
+            self.alpha, self.ready
+        )
     }
 }
 
@@ -160,13 +193,25 @@ impl LinOp<f64> for Preconditioner {
     fn ncols(&self) -> usize {
         self.lu.lu.nrows()
     }
-    fn apply(&self, mut out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _par: Par, stack: &mut MemStack) {
+    fn apply(
+        &self,
+        mut out: MatMut<'_, f64>,
+        rhs: MatRef<'_, f64>,
+        _par: Par,
+        stack: &mut MemStack,
+    ) {
         out.copy_from(rhs);
         self.rotate(out.rb_mut(), true);
         self.lu.solve_in_place(out.rb_mut(), stack);
         self.rotate(out, false);
     }
-    fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, stack: &mut MemStack) {
+    fn conj_apply(
+        &self,
+        out: MatMut<'_, f64>,
+        rhs: MatRef<'_, f64>,
+        par: Par,
+        stack: &mut MemStack,
+    ) {
         self.apply(out, rhs, par, stack)
     }
 }
@@ -193,8 +238,14 @@ mod tests {
     use nalgebra::Rotation3;
 
     /// A bent drag-induced film, coarse mesh, with its assembled Hessian and mobility.
-    fn setup() -> (crate::shell::mesh::ShellMesh, Vec<Vector3<f64>>, ShellAssembly, Mat<f64>) {
-        let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("designs/drag-induced.toml");
+    fn setup() -> (
+        crate::shell::mesh::ShellMesh,
+        Vec<Vector3<f64>>,
+        ShellAssembly,
+        Mat<f64>,
+    ) {
+        let path =
+            std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("designs/drag-induced.toml");
         let d = load_design(&path, &[]).unwrap();
         let mesh = mesh_design(&d, 0.1 * d.length()).unwrap();
         let x: Vec<Vector3<f64>> = mesh
@@ -220,14 +271,21 @@ mod tests {
         let (_, x, asm, m) = setup();
         let n = m.nrows();
         let alpha = 37.0;
-        let jac = Jacobian { alpha, mobility: m.as_ref(), asm: &asm };
+        let jac = Jacobian {
+            alpha,
+            mobility: m.as_ref(),
+            asm: &asm,
+        };
         let mut dense = Mat::zeros(n, n);
         asm.dense_times_hess(m.as_ref(), dense.as_mut());
         for i in 0..n {
             dense[(i, i)] += alpha;
         }
         let v = Mat::from_fn(n, 1, |i, _| ((i * 7919) % 13) as f64 - 6.0);
-        let mut mem = MemBuffer::new(jac.apply_scratch(1, Par::Seq).or(DenseLu::solve_scratch(n, 1)));
+        let mut mem = MemBuffer::new(
+            jac.apply_scratch(1, Par::Seq)
+                .or(DenseLu::solve_scratch(n, 1)),
+        );
         let mut jv = Mat::zeros(n, 1);
         jac.apply(jv.as_mut(), v.as_ref(), Par::Seq, MemStack::new(&mut mem));
         let expected = &dense * &v;
@@ -237,15 +295,36 @@ mod tests {
         pre.refactor(&jac, &x).unwrap();
         pre.track(&x);
         let mut back = Mat::zeros(n, 1);
-        pre.apply(back.as_mut(), jv.as_ref(), Par::Seq, MemStack::new(&mut mem));
+        pre.apply(
+            back.as_mut(),
+            jv.as_ref(),
+            Par::Seq,
+            MemStack::new(&mut mem),
+        );
         assert!((&back - &v).norm_l2() < 1e-8 * v.norm_l2(), "P⁻¹ J v ≠ v");
         // Rotate the body: J' = Q J Qᵀ exactly for the mobility; P⁻¹ must follow.
         let r = Rotation3::from_scaled_axis(Vector3::new(0.3, -1.1, 0.7));
         let xr: Vec<_> = x.iter().map(|p| r * p).collect();
         pre.track(&xr);
-        let q = |w: &Mat<f64>| Mat::from_fn(n, 1, |i, _| (r * Vector3::new(w[(3 * (i / 3), 0)], w[(3 * (i / 3) + 1, 0)], w[(3 * (i / 3) + 2, 0)]))[i % 3]);
+        let q = |w: &Mat<f64>| {
+            Mat::from_fn(n, 1, |i, _| {
+                (r * Vector3::new(
+                    w[(3 * (i / 3), 0)],
+                    w[(3 * (i / 3) + 1, 0)],
+                    w[(3 * (i / 3) + 2, 0)],
+                ))[i % 3]
+            })
+        };
         let mut back = Mat::zeros(n, 1);
-        pre.apply(back.as_mut(), q(&jv).as_ref(), Par::Seq, MemStack::new(&mut mem));
-        assert!((&back - &q(&v)).norm_l2() < 1e-8 * v.norm_l2(), "rotation not followed");
+        pre.apply(
+            back.as_mut(),
+            q(&jv).as_ref(),
+            Par::Seq,
+            MemStack::new(&mut mem),
+        );
+        assert!(
+            (&back - &q(&v)).norm_l2() < 1e-8 * v.norm_l2(),
+            "rotation not followed"
+        );
     }
 }

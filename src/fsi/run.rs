@@ -15,7 +15,12 @@ use rayon::prelude::*;
 
 /// The fluid of a run: blob ε = `blob_over_spacing`·h on the mesh spacing h, and the optional
 /// wall `wall_gap_over_l`·L below the film's lowest point.
-pub fn fluid_for(mesh: &ShellMesh, x: &[Vector3<f64>], design: &Design, s: &ShellSettings) -> Stokeslets {
+pub fn fluid_for(
+    mesh: &ShellMesh,
+    x: &[Vector3<f64>],
+    design: &Design,
+    s: &ShellSettings,
+) -> Stokeslets {
     let lowest = x.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
     Stokeslets {
         eps: s.blob_over_spacing * mesh.mean_spacing(),
@@ -60,7 +65,14 @@ fn net_moment(mesh: &ShellMesh, x: &[Vector3<f64>]) -> Vector3<f64> {
         .iter()
         .zip(&mesh.magnetization)
         .filter(|(_, m)| m.norm_squared() > 0.0)
-        .map(|(t, m)| magnetic_moment(&t.map(|i| mesh.nodes[i]), &t.map(|i| x[i]), m, mesh.thickness))
+        .map(|(t, m)| {
+            magnetic_moment(
+                &t.map(|i| mesh.nodes[i]),
+                &t.map(|i| x[i]),
+                m,
+                mesh.thickness,
+            )
+        })
         .sum()
 }
 
@@ -114,8 +126,10 @@ pub fn flow_planes(
             };
             pd.point_scalars
                 .push(("speed".into(), u.iter().map(|v| v.norm()).collect()));
-            pd.point_vectors
-                .push(("velocity".into(), u.iter().map(|v| [v.x, v.y, v.z]).collect()));
+            pd.point_vectors.push((
+                "velocity".into(),
+                u.iter().map(|v| [v.x, v.y, v.z]).collect(),
+            ));
             (name, pd)
         })
         .collect()
@@ -136,9 +150,8 @@ pub fn swim(
     let mut asm = ShellAssembly::new(mesh).map_err(|e| SimError::Setup(e.to_string()))?;
     asm.bending = s.bending;
     let weights = node_weights(mesh);
-    let centroid = |x: &[Vector3<f64>]| -> Vector3<f64> {
-        x.iter().zip(&weights).map(|(p, w)| p * *w).sum()
-    };
+    let centroid =
+        |x: &[Vector3<f64>]| -> Vector3<f64> { x.iter().zip(&weights).map(|(p, w)| p * *w).sum() };
     let c0 = centroid(&mesh.nodes);
     let x0: Vec<Vector3<f64>> = mesh
         .nodes

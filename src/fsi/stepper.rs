@@ -143,7 +143,12 @@ impl<'a> FsiStepper<'a> {
     pub fn step(&mut self, dt: f64, b: &Vector3<f64>) -> Result<(), StepFailure> {
         let alpha = match &self.prev {
             Some(p) => {
-                for ((y, xh), (x, q)) in self.y.iter_mut().zip(&mut self.xhat).zip(self.x.iter().zip(p)) {
+                for ((y, xh), (x, q)) in self
+                    .y
+                    .iter_mut()
+                    .zip(&mut self.xhat)
+                    .zip(self.x.iter().zip(p))
+                {
                     *y = 2.0 * x - q;
                     *xh = (4.0 * x - q) / 3.0;
                 }
@@ -162,7 +167,14 @@ impl<'a> FsiStepper<'a> {
             self.asm.assemble(self.mesh, &self.mat, &self.y, b);
             // r = α (y − x̂) + M ∇U.
             to_column(&self.asm.grad, &mut self.col);
-            matmul(self.rhs.as_mut(), Accum::Replace, self.mobility.as_ref(), self.col.as_ref(), -1.0, Par::rayon(0));
+            matmul(
+                self.rhs.as_mut(),
+                Accum::Replace,
+                self.mobility.as_ref(),
+                self.col.as_ref(),
+                -1.0,
+                Par::rayon(0),
+            );
             for (k, (y, xh)) in self.y.iter().zip(&self.xhat).enumerate() {
                 for d in 0..3 {
                     self.rhs[(3 * k + d, 0)] -= alpha * (y[d] - xh[d]);
@@ -192,7 +204,9 @@ impl<'a> FsiStepper<'a> {
                 return Ok(());
             }
         }
-        Err(StepFailure::NoConvergence { residual_step: last / self.opts.length })
+        Err(StepFailure::NoConvergence {
+            residual_step: last / self.opts.length,
+        })
     }
 
     /// Solves (αI + M H) δ = rhs into `delta`, refactoring the preconditioner when it has gone
@@ -211,7 +225,9 @@ impl<'a> FsiStepper<'a> {
                 mobility: self.mobility.as_ref(),
                 asm: &self.asm,
             };
-            let ident = IdentityPrecond { dim: jac.mobility.nrows() };
+            let ident = IdentityPrecond {
+                dim: jac.mobility.nrows(),
+            };
             let mem = self.mem.get_or_insert_with(|| {
                 MemBuffer::new(bicgstab_scratch(ident, &self.pre, &jac, 1, Par::rayon(0)))
             });

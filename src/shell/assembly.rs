@@ -242,7 +242,11 @@ impl ShellAssembly {
                 for &(slot, i) in column {
                     let h = &self.hess[slot];
                     for q in 0..3 {
-                        let dst = block.rb_mut().col_mut(q).try_as_col_major_mut().expect("column");
+                        let dst = block
+                            .rb_mut()
+                            .col_mut(q)
+                            .try_as_col_major_mut()
+                            .expect("column");
                         let dst = dst.as_slice_mut();
                         for p in 0..3 {
                             let c = h[(p, q)];

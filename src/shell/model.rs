@@ -1,6 +1,7 @@
 //! The full-order model as a [`Simulator`]: the shell's statics (deform), its rigid resistance
 //! and free swimming in Stokes flow ([`crate::fsi`]).
 use crate::design::Design;
+use crate::fsi::run::fluid_for;
 use crate::io::vtk::PolyData;
 use crate::shell::assembly::ShellAssembly;
 use crate::shell::element::ShellMaterial;
@@ -10,7 +11,6 @@ use crate::shell::statics::solve_static;
 use crate::sim::{
     Clamp, DeformOutcome, DeformRequest, RunOptions, SimError, SimOutcome, Simulator,
 };
-use crate::fsi::run::fluid_for;
 use nalgebra::{Matrix6, Vector3};
 
 /// Thin shell of constant-strain triangles with discrete-shell bending and hard-magnetic loads.

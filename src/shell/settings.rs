@@ -73,7 +73,13 @@ impl ShellSettings {
         check_range("full.newton_tol", s.newton_tol, 0.0, 1e-2, false)?;
         check_range("full.max_load_step", s.max_load_step, 0.0, 1e3, false)?;
         check_count("full.newton_max_iter", s.newton_max_iter, 1, 100_000)?;
-        check_range("full.blob_over_spacing", s.blob_over_spacing, 0.0, 10.0, false)?;
+        check_range(
+            "full.blob_over_spacing",
+            s.blob_over_spacing,
+            0.0,
+            10.0,
+            false,
+        )?;
         if let Some(gap) = s.wall_gap_over_l {
             check_range("full.wall_gap_over_l", gap, 0.0, 1e3, false)?;
         }
@@ -83,7 +89,12 @@ impl ShellSettings {
         check_range("full.krylov_tol", s.krylov_tol, 0.0, 0.1, false)?;
         check_count("full.krylov_max_iter", s.krylov_max_iter, 1, 10_000)?;
         check_count("full.max_step_halvings", s.max_step_halvings, 0, 30)?;
-        check_count("full.contact_check_every", s.contact_check_every, 1, 1_000_000)?;
+        check_count(
+            "full.contact_check_every",
+            s.contact_check_every,
+            1,
+            1_000_000,
+        )?;
         check_count("full.frames_per_cycle", s.frames_per_cycle, 1, 10_000)?;
         check_range("full.steady_rel_tol", s.steady_rel_tol, 0.0, 1.0, true)?;
         check_range("full.steady_abs_tol", s.steady_abs_tol, 0.0, 1.0, true)?;

@@ -1,0 +1,66 @@
+//! Full-order swimming (shell + regularized Stokeslets) against the surrogate and against
+//! itself under refinement. Coarse meshes keep these tests to seconds in release mode.
+mod common;
+use magswim::shell::ShellModel;
+use magswim::sim::{RunOptions, SimStatus, Simulator};
+
+fn full(sets: &[&str]) -> ShellModel {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    ShellModel::load(Some(&common::repo("designs/x.toml")), &sets).unwrap()
+}
+
+fn run(model: &dyn Simulator, design: &magswim::design::Design, cycles: usize) -> (f64, SimStatus) {
+    let out = model
+        .simulate(
+            design,
+            &RunOptions {
+                cycles,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+    (out.metrics.blpc, out.status)
+}
+
+/// The slender drag-induced film (L/W = 5.8) at Fn = 0.5, Mn = 50, where it follows the field
+/// (steady in both models): both swim towards +x, the surrogate's RFT about twice as fast.
+/// Seen: surrogate 0.0635; full 0.0280 (ds = 0.1 L), 0.0307 (ds = 0.046 L). Stated factor: 3.
+#[test]
+fn slender_swimmer_agrees_in_direction_and_within_a_factor() {
+    let d = common::design("designs/drag-induced.toml", &[]);
+    let mut d = d;
+    d.set_fn(0.5).unwrap();
+    d.set_mn(50.0).unwrap();
+    let (rod, rod_status) = run(&common::surrogate(&[]), &d, 4);
+    let (shell, shell_status) = run(&full(&["element_size_over_l=0.1"]), &d, 3);
+    assert_eq!(rod_status, SimStatus::Steady);
+    assert_eq!(shell_status, SimStatus::Steady);
+    assert!(rod > 0.0 && shell > 0.0, "surrogate {rod}, full {shell}");
+    let ratio = rod / shell;
+    assert!(
+        (1.0 / 3.0..3.0).contains(&ratio),
+        "surrogate/full = {ratio} ({rod} / {shell})"
+    );
+}
+
+/// blpc converges at second order in the time step (BDF2): successive differences at 25, 50,
+/// 100 steps per cycle fall by at least 3× (4× for an exact second-order scheme).
+#[test]
+fn blpc_converges_in_the_time_step() {
+    let mut d = common::design("designs/drag-induced.toml", &[]);
+    d.set_fn(0.5).unwrap();
+    d.set_mn(50.0).unwrap();
+    let b: Vec<f64> = [25, 50, 100]
+        .iter()
+        .map(|n| {
+            run(
+                &full(&["element_size_over_l=0.12", &format!("steps_per_cycle={n}")]),
+                &d,
+                2,
+            )
+            .0
+        })
+        .collect();
+    let (d1, d2) = ((b[1] - b[0]).abs(), (b[2] - b[1]).abs());
+    assert!(d2 * 3.0 < d1, "blpc {b:?}: differences {d1:.2e}, {d2:.2e}");
+}
