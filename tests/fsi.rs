@@ -64,3 +64,40 @@ fn blpc_converges_in_the_time_step() {
     let (d1, d2) = ((b[1] - b[0]).abs(), (b[2] - b[1]).abs());
     assert!(d2 * 3.0 < d1, "blpc {b:?}: differences {d1:.2e}, {d2:.2e}");
 }
+
+/// A rigid-ish symmetric strip spun in its own plane by a field rotating about its normal is
+/// driven by a pure couple: it turns but does not translate (|Δcentroid| < 1e-9 L per cycle),
+/// as the non-chiral resistance of src/stokes requires.
+#[test]
+fn symmetric_strip_under_a_pure_couple_does_not_translate() {
+    let d = common::design(
+        "tests/data/strip.toml",
+        &[
+            "field.kind=\"rotating\"",
+            "field.start_direction=[1.0, 0.0, 0.0]",
+            "field.sense=1",
+            "field.amplitude_mt=5.0",
+            "field.frequency_hz=0.005",
+        ],
+    );
+    let model = full(&["element_size_over_l=0.05", "steps_per_cycle=40"]);
+    let out = model
+        .simulate(
+            &d,
+            &RunOptions {
+                cycles: 1,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+    let (a, b) = (
+        out.trajectory[0].centroid,
+        out.trajectory.last().unwrap().centroid,
+    );
+    let drift = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
+    assert!(drift < 1e-9 * d.length(), "centroid drifted {drift} m");
+    // Below step-out it follows the field: nearly a quarter turn after a quarter period (82° seen:
+    // the lag of sin⁻¹(Ω/Ω_step-out) ≈ 7°; |q_w| = cos 45° for 90°).
+    let q = out.trajectory[out.trajectory.len() / 4].orientation;
+    assert!(q[0].abs() < 0.8, "strip did not follow the field: {q:?}");
+}

@@ -281,3 +281,66 @@ impl<'a> FsiStepper<'a> {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::design_file::load_design;
+    use crate::shell::element::magnetic_moment;
+    use crate::shell::mesh::mesh_design;
+
+    /// Swimming is force-free: the forces on the fluid sum to zero, and their moment is the
+    /// field's couple on the magnetized film, m × B, at every step (round-off tolerances).
+    #[test]
+    fn free_swimming_is_force_free_and_torqued_by_the_field() {
+        let path =
+            std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("designs/drag-induced.toml");
+        let d = load_design(&path, &[]).unwrap();
+        let mesh = mesh_design(&d, 0.1 * d.length()).unwrap();
+        let mat = ShellMaterial {
+            youngs_modulus: d.youngs_modulus(),
+            poisson_ratio: d.material.poisson_ratio,
+            thickness: d.thickness(),
+        };
+        let fluid = Stokeslets::free(0.5 * mesh.mean_spacing(), d.viscosity());
+        let opts = FsiOptions {
+            newton_tol: 1e-8,
+            newton_max_iter: 20,
+            krylov_tol: 1e-8,
+            krylov_max_iter: 30,
+            length: d.length(),
+        };
+        let asm = ShellAssembly::new(&mesh).unwrap();
+        let mut st = FsiStepper::new(&mesh, mat, asm, fluid, opts, mesh.nodes.clone());
+        let dt = d.period() / 40.0;
+        for k in 1..=8 {
+            let b = d.field.value(k as f64 * dt);
+            st.step(dt, &b).unwrap();
+            let x = st.x.clone();
+            let f = st.fluid_forces(&x, &b);
+            let scale: f64 = f.iter().map(|v| v.norm()).sum();
+            let net: Vector3<f64> = f.iter().sum();
+            assert!(net.norm() < 1e-10 * scale, "step {k}: net force {net}");
+            let torque: Vector3<f64> = x.iter().zip(&f).map(|(p, fi)| p.cross(fi)).sum();
+            let m: Vector3<f64> = mesh
+                .triangles
+                .iter()
+                .zip(&mesh.magnetization)
+                .map(|(t, mt)| {
+                    magnetic_moment(
+                        &t.map(|i| mesh.nodes[i]),
+                        &t.map(|i| x[i]),
+                        mt,
+                        mesh.thickness,
+                    )
+                })
+                .sum();
+            let couple = m.cross(&b);
+            assert!(
+                (torque - couple).norm() < 1e-8 * couple.norm(),
+                "step {k}: {torque} vs {couple}"
+            );
+        }
+        assert!(st.stats.factorizations >= 1 && st.stats.newton_iterations >= 8);
+    }
+}
