@@ -20,7 +20,7 @@ use crate::stokes::Stokeslets;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::matmul::matmul;
 use faer::matrix_free::bicgstab::{BicgParams, bicgstab, bicgstab_scratch};
-use faer::matrix_free::{IdentityPrecond, InitialGuessStatus};
+use faer::matrix_free::{IdentityPrecond, InitialGuessStatus, LinOp};
 use faer::{Accum, Mat, Par};
 use nalgebra::Vector3;
 
@@ -196,8 +196,16 @@ impl<'a> FsiStepper<'a> {
             if !step.is_finite() {
                 return Err(StepFailure::NonFinite);
             }
+            // Converged when the step, or the error it leaves behind under the observed
+            // contraction θ (θ/(1 − θ) × step, Hairer & Wanner 1996, §IV.8), is below tol.
+            let theta = step / last;
+            let remaining = if theta < 1.0 {
+                step * theta / (1.0 - theta)
+            } else {
+                step
+            };
             last = step;
-            if step < tol {
+            if step < tol || (it > 0 && remaining < tol) {
                 self.last_iterations = it + 1;
                 let old = std::mem::replace(&mut self.x, self.y.clone());
                 self.prev = Some(old);
@@ -232,12 +240,16 @@ impl<'a> FsiStepper<'a> {
                 MemBuffer::new(bicgstab_scratch(ident, &self.pre, &jac, 1, Par::rayon(0)))
             });
             let mut params = BicgParams::default();
-            // faer 0.24 leaves the residual uninitialised with `InitialGuessStatus::Zero`, so the
-            // zero start goes in as a possibly non-zero guess (one extra product).
             params.initial_guess = InitialGuessStatus::MaybeNonZero;
             params.rel_tolerance = self.opts.krylov_tol;
             params.max_iters = self.opts.krylov_max_iter;
-            self.delta.fill(0.0);
+            // Start from the preconditioned right-hand side, δ₀ = P⁻¹ r.
+            self.pre.apply(
+                self.delta.as_mut(),
+                self.rhs.as_ref(),
+                Par::rayon(0),
+                MemStack::new(mem),
+            );
             let result = bicgstab(
                 self.delta.as_mut(),
                 ident,
