@@ -292,3 +292,28 @@ fn full_model_deform_writes_the_mesh_with_its_fields() {
         assert!(vtk.contains(field), "deformed.vtk lacks {field}");
     }
 }
+
+/// `resistance --compare` puts both models side by side; for the square film the RFT broadside
+/// drag is within a few percent of the Stokeslets' (0.97 measured), its spin drag far below
+/// (0.17).
+#[test]
+fn resistance_compare_reports_both_models() {
+    let o = magswim(&[
+        "resistance",
+        "designs/carangiform.toml",
+        "--compare",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let ratio: Vec<f64> = v["diagonal_ratio_surrogate_over_full"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(ratio.len(), 6);
+    assert!((0.9..1.05).contains(&ratio[2]), "broadside {ratio:?}");
+    assert!(ratio[5] < 0.3, "spin about the normal {ratio:?}");
+    assert_eq!(v["full"].as_array().unwrap().len(), 6);
+}

@@ -35,7 +35,7 @@ pub enum Command {
 pub enum Model {
     /// Kirchhoff rod + resistive-force theory (fast).
     Surrogate,
-    /// Shell of constant-strain triangles (Step 2: static deformation only so far).
+    /// Shell of constant-strain triangles in Stokes flow (regularized Stokeslets).
     Full,
 }
 
@@ -71,9 +71,14 @@ pub struct DesignArgs {
 impl DesignArgs {
     /// Loads the design with all overrides applied, and the model to run it on.
     pub fn load(&self) -> Result<(Design, Box<dyn Simulator>)> {
+        self.load_as(self.model)
+    }
+
+    /// [`DesignArgs::load`] with `model` in place of `--model`.
+    pub fn load_as(&self, model: Model) -> Result<(Design, Box<dyn Simulator>)> {
         // `surrogate.*` and `full.*` go to the models' settings (those of the other model are
         // ignored, so one command line can drive both); the rest to the design.
-        let prefix = match self.model {
+        let prefix = match model {
             Model::Surrogate => "surrogate.",
             Model::Full => "full.",
         };
@@ -103,7 +108,7 @@ impl DesignArgs {
             design.set_fn(f)?;
         }
         design.validate()?;
-        let model: Box<dyn Simulator> = match self.model {
+        let model: Box<dyn Simulator> = match model {
             Model::Surrogate => Box::new(RodModel::load(Some(&self.design), &model_sets)?),
             Model::Full => Box::new(ShellModel::load(Some(&self.design), &model_sets)?),
         };

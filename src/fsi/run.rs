@@ -286,7 +286,7 @@ fn robust_step(
     };
     let (x, prev) = (st.x.clone(), st.history().map(<[_]>::to_vec));
     for m in 1..=halvings {
-        st.restore(x.clone(), None);
+        st.restore(&x, None);
         let n = 1usize << m;
         let h = dt / n as f64;
         if (1..=n).all(|k| st.step(h, &design.field.value(t0 + h * k as f64)).is_ok()) {
@@ -294,6 +294,6 @@ fn robust_step(
             return Ok(());
         }
     }
-    st.restore(x, prev);
+    st.restore(&x, prev.as_deref());
     Err(err)
 }

@@ -66,7 +66,9 @@ pub struct FsiStepper<'a> {
     opts: FsiOptions,
     /// Current node positions [m].
     pub x: Vec<Vector3<f64>>,
-    prev: Option<Vec<Vector3<f64>>>,
+    /// Positions of the previous step (valid when `has_prev`).
+    prev: Vec<Vector3<f64>>,
+    has_prev: bool,
     mobility: Mat<f64>,
     pre: Preconditioner,
     y: Vec<Vector3<f64>>,
@@ -76,8 +78,6 @@ pub struct FsiStepper<'a> {
     delta: Mat<f64>,
     mem: Option<MemBuffer>,
     pub stats: FsiStats,
-    /// Newton iterations of the last step.
-    pub last_iterations: usize,
 }
 
 impl<'a> FsiStepper<'a> {
@@ -97,7 +97,8 @@ impl<'a> FsiStepper<'a> {
             asm,
             fluid,
             opts,
-            prev: None,
+            prev: x0.clone(),
+            has_prev: false,
             mobility: Mat::zeros(3 * n, 3 * n),
             pre: Preconditioner::new(n),
             y: x0.clone(),
@@ -108,24 +109,26 @@ impl<'a> FsiStepper<'a> {
             delta: Mat::zeros(3 * n, 1),
             mem: None,
             stats: FsiStats::default(),
-            last_iterations: 0,
         }
     }
 
     /// Forgets the previous step, so that the next one is backward Euler.
     pub fn reset_history(&mut self) {
-        self.prev = None;
+        self.has_prev = false;
     }
 
     /// Positions of the previous step, if BDF2 history exists.
     pub fn history(&self) -> Option<&[Vector3<f64>]> {
-        self.prev.as_deref()
+        self.has_prev.then_some(self.prev.as_slice())
     }
 
     /// Restores a state and its history (after a failed step).
-    pub fn restore(&mut self, x: Vec<Vector3<f64>>, prev: Option<Vec<Vector3<f64>>>) {
-        self.x = x;
-        self.prev = prev;
+    pub fn restore(&mut self, x: &[Vector3<f64>], prev: Option<&[Vector3<f64>]>) {
+        self.x.copy_from_slice(x);
+        self.has_prev = prev.is_some();
+        if let Some(p) = prev {
+            self.prev.copy_from_slice(p);
+        }
     }
 
     /// Force each node exerts on the fluid at positions `x` in field `b` [N]: −∇U.
@@ -141,7 +144,7 @@ impl<'a> FsiStepper<'a> {
 
     /// Advances by `dt` [s] to the field `b` [T] at the new time.
     pub fn step(&mut self, dt: f64, b: &Vector3<f64>) -> Result<(), StepFailure> {
-        let alpha = match &self.prev {
+        let alpha = match self.has_prev.then_some(&self.prev) {
             Some(p) => {
                 for ((y, xh), (x, q)) in self
                     .y
@@ -206,9 +209,10 @@ impl<'a> FsiStepper<'a> {
             };
             last = step;
             if step < tol || (it > 0 && remaining < tol) {
-                self.last_iterations = it + 1;
-                let old = std::mem::replace(&mut self.x, self.y.clone());
-                self.prev = Some(old);
+                // Rotate the buffers: x → prev, y → x (no allocation).
+                std::mem::swap(&mut self.prev, &mut self.x);
+                std::mem::swap(&mut self.x, &mut self.y);
+                self.has_prev = true;
                 return Ok(());
             }
         }
