@@ -14,3 +14,4 @@ pub mod rod;
 pub mod shell;
 pub mod sim;
 pub mod stokes;
+pub mod sweep;

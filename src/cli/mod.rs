@@ -2,6 +2,7 @@
 mod deform;
 mod resistance;
 mod simulate;
+mod sweep;
 
 use crate::design::{Design, DesignError};
 use crate::io::design_file::load_design;
@@ -28,6 +29,10 @@ pub enum Command {
     Deform(Box<deform::DeformArgs>),
     /// 6x6 resistance matrix of the rigid, undeformed body under the model's drag.
     Resistance(Box<resistance::ResistanceArgs>),
+    /// Run a parametric sweep (plan file) in parallel, whole or one shard, resumably.
+    Sweep(Box<sweep::SweepArgs>),
+    /// Join the output directories of a sweep's shards into one CSV.
+    Merge(Box<sweep::MergeArgs>),
 }
 
 /// Which model answers.
@@ -122,6 +127,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Simulate(a) => simulate::run(&a),
         Command::Deform(a) => deform::run(&a),
         Command::Resistance(a) => resistance::run(&a),
+        Command::Sweep(a) => sweep::run(&a),
+        Command::Merge(a) => sweep::run_merge(&a),
     }
 }
 

@@ -2,7 +2,7 @@
 use super::{DesignArgs, design_label};
 use crate::io::atomic::OutputDir;
 use crate::io::vtk::pvd_collection;
-use crate::sim::{RunOptions, SimOutcome};
+use crate::sim::{RunOptions, SimOutcome, run_summary};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde_json::json;
@@ -76,37 +76,14 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let start = std::time::Instant::now();
     let out = model.simulate(&design, &run)?;
     let wall = start.elapsed().as_secs_f64();
-    let nd = design.nondim();
-    let m = &out.metrics;
-    let summary = json!({
-        "design": design_label(&args.common.design),
-        "name": design.name,
-        "model": model.name(),
-        "mn": nd.mn,
-        "fn": nd.fn_,
-        "l0_over_l": nd.l0_over_l,
-        "aspect_ratio": nd.aspect_ratio,
-        "l_bar_mm": nd.l_bar * 1e3,
-        "field_mt": design.field.amplitude_mt,
-        "viscosity_pa_s": design.fluid.viscosity_pa_s,
-        "frequency_hz": design.field.frequency_hz,
-        "blpc": m.blpc,
-        "speed_mm_per_s": m.speed_mm_per_s,
-        "per_cycle_blpc": m.per_cycle_blpc,
-        "status": out.status.as_str(),
-        "status_cycle": out.status_at.map(|a| a.0),
-        "status_time_s": out.status_at.map(|a| a.1),
-        "status_detail": out.status_detail,
-        "min_clearance_over_h": m.min_clearance_over_h,
-        "field_alignment": m.field_alignment,
-        "cycles": args.cycles,
-        "steps": out.steps,
-        "mean_newton_iterations": out.mean_newton_iterations,
-        "mean_krylov_iterations": out.mean_krylov_iterations,
-        "factorizations": out.factorizations,
-        "wall_s": wall,
-        "magswim_version": env!("CARGO_PKG_VERSION"),
-    });
+    let mut summary = run_summary(
+        &design_label(&args.common.design),
+        &design,
+        model.name(),
+        &out,
+        args.cycles,
+    );
+    summary["wall_s"] = json!(wall);
     if let Some(dir) = &args.out {
         let od = OutputDir::create(dir).with_context(|| format!("creating {}", dir.display()))?;
         od.write("trajectory.csv", &trajectory_csv(&out)?)?;
@@ -129,6 +106,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     if args.common.json {
         println!("{summary}");
     } else {
+        let (nd, m) = (design.nondim(), &out.metrics);
         println!(
             "{} ({}) on the {}: Mn = {:.1}, Fn = {:.2}, L0/L = {:.2}, L/W = {:.2}",
             design.name,

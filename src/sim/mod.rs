@@ -3,6 +3,7 @@
 //! Every command (simulate, deform, resistance, and later sweep, stability, optimize, verify)
 //! talks to a [`Simulator`], so it can run on either model and compare them.
 pub mod metrics;
+pub mod report;
 
 use crate::design::{Design, DesignError};
 use crate::io::vtk::PolyData;
@@ -10,6 +11,7 @@ use nalgebra::{Matrix6, Rotation3};
 use serde::Serialize;
 
 pub use metrics::{SwimMetrics, classify};
+pub use report::run_summary;
 
 /// What the caller wants from a swimming run.
 #[derive(Debug, Clone)]

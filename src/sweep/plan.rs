@@ -1,0 +1,245 @@
+//! Sweep plans: a base design, fixed overrides and the axes to vary, read from TOML.
+//!
+//! ```toml
+//! design = "../designs/carangiform.toml"   # relative to the plan file
+//! cycles = 5
+//! sets = ["surrogate.steps_per_cycle=100"] # optional, applied to every point
+//! [[axes]]
+//! name = "mn"                              # mn, fn, l0_over_l, aspect_ratio, field_mt,
+//! range = { from = 0, to = 500, steps = 11 }  # frequency_hz, or a design/model path
+//! [[axes]]
+//! name = "fn"
+//! values = [5, 10, 20, 30]
+//! ```
+//! The points are the Cartesian product of the axes, numbered with the last axis fastest.
+use crate::cli::{DesignArgs, Model};
+use crate::design::DesignError;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// Inclusive, evenly spaced values from `from` to `to`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Range {
+    pub from: f64,
+    pub to: f64,
+    pub steps: usize,
+}
+
+/// One varied parameter: explicit `values` or a `range`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Axis {
+    pub name: String,
+    #[serde(default)]
+    pub values: Option<Vec<f64>>,
+    #[serde(default)]
+    pub range: Option<Range>,
+}
+
+/// A sweep plan as written in the file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanFile {
+    pub design: PathBuf,
+    #[serde(default = "default_cycles")]
+    pub cycles: usize,
+    #[serde(default)]
+    pub sets: Vec<String>,
+    pub axes: Vec<Axis>,
+}
+
+fn default_cycles() -> usize {
+    5
+}
+
+/// Parameters an axis can name besides a dotted design or model path.
+pub const NAMED: [&str; 6] = [
+    "mn",
+    "fn",
+    "l0_over_l",
+    "aspect_ratio",
+    "field_mt",
+    "frequency_hz",
+];
+
+/// A validated plan: the design path resolved, every axis expanded to its values.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    pub design: PathBuf,
+    pub cycles: usize,
+    pub sets: Vec<String>,
+    /// (name, values) per axis.
+    pub axes: Vec<(String, Vec<f64>)>,
+    /// The plan file's text, for the manifest's fingerprint.
+    pub text: String,
+}
+
+impl Plan {
+    /// Reads and checks a plan file: names, ranges, and that every point's design loads on
+    /// `model` (so that bad values fail before any point runs).
+    pub fn load(path: &Path, model: Model) -> Result<Plan, DesignError> {
+        let text = std::fs::read_to_string(path).map_err(|source| DesignError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        let file: PlanFile = toml::from_str(&text).map_err(|e| DesignError::Parse {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        if !(1..=100_000).contains(&file.cycles) {
+            return Err(DesignError::range(
+                "cycles",
+                file.cycles as f64,
+                "integer in [1, 100000]",
+            ));
+        }
+        if file.axes.is_empty() {
+            return Err(DesignError::invalid(
+                "axes",
+                "needs at least one [[axes]] entry",
+            ));
+        }
+        let mut axes = Vec::new();
+        for (k, a) in file.axes.iter().enumerate() {
+            let field = format!("axes[{k}] ({})", a.name);
+            if !NAMED.contains(&a.name.as_str()) && !a.name.contains('.') {
+                return Err(DesignError::invalid(
+                    format!("{field}.name"),
+                    format!(
+                        "unknown parameter: use one of {} or a dotted design/model path",
+                        NAMED.join(", ")
+                    ),
+                ));
+            }
+            if axes.iter().any(|(n, _): &(String, Vec<f64>)| *n == a.name) {
+                return Err(DesignError::invalid(
+                    format!("{field}.name"),
+                    "appears twice",
+                ));
+            }
+            let values = match (&a.values, &a.range) {
+                (Some(v), None) => v.clone(),
+                (None, Some(r)) => {
+                    if r.steps == 0 || !(r.from.is_finite() && r.to.is_finite()) {
+                        return Err(DesignError::invalid(
+                            format!("{field}.range"),
+                            "needs finite from, to and steps >= 1 (steps = 1 gives `from` only)",
+                        ));
+                    }
+                    (0..r.steps)
+                        .map(|i| {
+                            if r.steps == 1 {
+                                r.from
+                            } else {
+                                r.from + (r.to - r.from) * i as f64 / (r.steps - 1) as f64
+                            }
+                        })
+                        .collect()
+                }
+                _ => {
+                    return Err(DesignError::invalid(
+                        field,
+                        "give exactly one of `values` or `range`",
+                    ));
+                }
+            };
+            if values.is_empty() {
+                return Err(DesignError::invalid(format!("{field}.values"), "is empty"));
+            }
+            if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+                return Err(DesignError::range(
+                    format!("{field}.values"),
+                    *v,
+                    "finite numbers",
+                ));
+            }
+            axes.push((a.name.clone(), values));
+        }
+        if axes.iter().any(|(n, _)| n == "mn") && axes.iter().any(|(n, _)| n == "field_mt") {
+            return Err(DesignError::invalid(
+                "axes",
+                "mn and field_mt both set the field amplitude: vary one",
+            ));
+        }
+        let design = path.parent().unwrap_or(Path::new(".")).join(&file.design);
+        let plan = Plan {
+            design,
+            cycles: file.cycles,
+            sets: file.sets,
+            axes,
+            text,
+        };
+        for id in 0..plan.len() {
+            plan.args(id, model).load().map_err(|e| {
+                DesignError::invalid(
+                    format!("point {id} ({})", plan.describe(id)),
+                    format!("{e:#}"),
+                )
+            })?;
+        }
+        Ok(plan)
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.axes.iter().map(|(_, v)| v.len()).product()
+    }
+
+    /// Whether the plan has no points (never, once loaded).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Axis values of point `id` (last axis fastest).
+    pub fn values(&self, id: usize) -> Vec<f64> {
+        let mut rest = id;
+        let mut out = vec![0.0; self.axes.len()];
+        for (k, (_, v)) in self.axes.iter().enumerate().rev() {
+            out[k] = v[rest % v.len()];
+            rest /= v.len();
+        }
+        out
+    }
+
+    /// "mn=100, fn=5" for point `id`.
+    pub fn describe(&self, id: usize) -> String {
+        self.axes
+            .iter()
+            .zip(self.values(id))
+            .map(|((n, _), v)| format!("{n}={v}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// The command-line arguments that run point `id` on `model`.
+    pub fn args(&self, id: usize, model: Model) -> DesignArgs {
+        let mut a = DesignArgs {
+            design: self.design.clone(),
+            model,
+            mn: None,
+            fn_: None,
+            l0_over_l: None,
+            aspect_ratio: None,
+            set: self.sets.clone(),
+            json: true,
+        };
+        for ((name, _), v) in self.axes.iter().zip(self.values(id)) {
+            match name.as_str() {
+                "mn" => a.mn = Some(v),
+                "fn" => a.fn_ = Some(v),
+                "l0_over_l" => a.l0_over_l = Some(v),
+                "aspect_ratio" => a.aspect_ratio = Some(v),
+                "field_mt" => a.set.push(format!("field.amplitude_mt={v}")),
+                "frequency_hz" => a.set.push(format!("field.frequency_hz={v}")),
+                path => a.set.push(format!("{path}={v}")),
+            }
+        }
+        a
+    }
+
+    /// The points of shard `k` of `n`: ids ≡ k (mod n), so shards interleave and balance.
+    pub fn shard(&self, k: usize, n: usize) -> Vec<usize> {
+        (k..self.len()).step_by(n).collect()
+    }
+}
