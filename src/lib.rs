@@ -9,6 +9,7 @@ pub mod design;
 pub mod fsi;
 pub mod io;
 pub mod numerics;
+pub mod plot;
 pub mod reference;
 pub mod rod;
 pub mod shell;

@@ -194,3 +194,59 @@ fn bad_plans_fail_before_any_point_runs() {
         assert_eq!(o.status.code(), Some(2), "--shard {bad}");
     }
 }
+
+/// `plot` writes a PNG and an SVG and reports the largest blpc among runs that completed; an
+/// unknown column is bad input (exit code 2, the option and the allowed columns named).
+#[test]
+fn plot_writes_the_map_and_names_the_maximum() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = plan(dir.path(), 2, AXES);
+    let out = dir.path().join("run");
+    ok(&["sweep", s(&p), "--out", s(&out)]);
+    let results = out.join("results.csv");
+    let prefix = dir.path().join("map");
+    let o = ok(&[
+        "plot",
+        s(&results),
+        "--x",
+        "mn",
+        "--y",
+        "fn",
+        "--out",
+        s(&prefix),
+    ]);
+    let png = std::fs::read(dir.path().join("map.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let svg = std::fs::read_to_string(dir.path().join("map.svg")).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("blpc over mn"));
+    // The reported maximum is the largest blpc of a completed run in the CSV.
+    let mut r = csv::Reader::from_path(&results).unwrap();
+    let h = r.headers().unwrap().clone();
+    let (ib, is) = (
+        h.iter().position(|c| c == "blpc").unwrap(),
+        h.iter().position(|c| c == "status").unwrap(),
+    );
+    let best = r
+        .records()
+        .map(|x| x.unwrap())
+        .filter(|x| !matches!(&x[is], "self_contact" | "diverged"))
+        .map(|x| x[ib].parse::<f64>().unwrap())
+        .fold(f64::NEG_INFINITY, f64::max);
+    let line = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        line.contains(&format!("max blpc = {}", magswim::plot::short(best))),
+        "{line} vs {best}"
+    );
+    let bad = magswim(&[
+        "plot",
+        s(&results),
+        "--x",
+        "stiffness",
+        "--y",
+        "fn",
+        "--out",
+        s(&prefix),
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--x"));
+}

@@ -28,7 +28,7 @@ up() {
   host=$(hostname -s)
   mem=$(( $(awk '/MemTotal/ {print $2}' /proc/meminfo) / 1024 - 512 ))
   mkdir -p "$state/munge" "$state/spool/ctld" "$state/spool/d" "$state/log"
-  chmod 0755 "$state/munge"
+  chmod 0755 "$state" "$state/munge"
   if [ ! -f "$state/munge.key" ]; then
     dd if=/dev/urandom of="$state/munge.key" bs=1024 count=1 status=none
   fi

@@ -1,5 +1,7 @@
 //! Command-line interface: argument parsing and dispatch. No physics here.
 mod deform;
+mod plot;
+mod reproduce;
 mod resistance;
 mod simulate;
 mod sweep;
@@ -33,6 +35,10 @@ pub enum Command {
     Sweep(Box<sweep::SweepArgs>),
     /// Join the output directories of a sweep's shards into one CSV.
     Merge(Box<sweep::MergeArgs>),
+    /// Colour map (PNG and SVG) of a results column over two others, regimes marked.
+    Plot(Box<plot::PlotArgs>),
+    /// Run the paper's studies of the five swimmers: sweeps, maps, and a report against Table 1.
+    Reproduce(Box<reproduce::ReproduceArgs>),
 }
 
 /// Which model answers.
@@ -129,6 +135,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Resistance(a) => resistance::run(&a),
         Command::Sweep(a) => sweep::run(&a),
         Command::Merge(a) => sweep::run_merge(&a),
+        Command::Plot(a) => plot::run(&a),
+        Command::Reproduce(a) => reproduce::run(&a),
     }
 }
 

@@ -1,6 +1,7 @@
 //! Parametric sweeps: plans of points ([`plan`]), run in parallel into resumable output
 //! directories, whole or as one shard of a cluster job array ([`run`]), and merged back
-//! ([`merge`]).
+//! ([`merge`]); the paper's studies as one command ([`reproduce`]).
 pub mod merge;
 pub mod plan;
+pub mod reproduce;
 pub mod run;

@@ -1,0 +1,269 @@
+//! `magswim reproduce`: the paper's parameter studies for the five swimmers, their maps, and a
+//! report whose first table sets this model's best blpc beside the paper's Table 1.
+//!
+//! Studies (SPEC): Mn ∈ [0, 500] × Fn ∈ [5, 30]; L0/L × Fn at 20 mT; L/W × Mn at Fn = 10. The
+//! surrogate runs them on the paper-like grid below; the full model, at tens of seconds a
+//! cycle, on a coarse grid that the report names.
+use crate::cli::Model;
+use crate::plot::{read_map, short, write_map};
+use crate::sweep::plan::Plan;
+use crate::sweep::run::run_sweep;
+use anyhow::{Context, Result};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The paper's Table 1 (models/reference/paper_table1.csv, embedded).
+const PAPER_TABLE: &str = include_str!("../../models/reference/paper_table1.csv");
+
+/// The five swimmers: design file stem and the paper's name.
+pub const SWIMMERS: [(&str, &str); 5] = [
+    ("finger-shaped", "finger-shaped"),
+    ("field-induced", "field-induced"),
+    ("drag-induced", "drag-induced"),
+    ("carangiform", "carangiform-like"),
+    ("anguilliform", "anguilliform-like"),
+];
+
+/// One study: a name, the (x, y) axes of its map, and the plan's axes block.
+struct Study {
+    name: &'static str,
+    x: &'static str,
+    y: &'static str,
+    axes: String,
+    sets: Vec<&'static str>,
+}
+
+fn axis(name: &str, values: &[f64]) -> String {
+    let v: Vec<String> = values.iter().map(|v| format!("{v:?}")).collect();
+    format!("[[axes]]\nname = \"{name}\"\nvalues = [{}]\n", v.join(", "))
+}
+
+fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
+        .collect()
+}
+
+/// The studies and cycles per point on `model`: the paper's ranges, sampled finely on the
+/// surrogate and coarsely on the full model.
+fn studies(model: Model) -> (Vec<Study>, usize, &'static str) {
+    let (mn, fn_, l0, ar, cycles, grid) = match model {
+        Model::Surrogate => (
+            linspace(0.0, 500.0, 11),
+            linspace(5.0, 30.0, 6),
+            linspace(0.1, 1.0, 10),
+            vec![1.0, 2.0, 3.0, 4.0, 5.77, 8.0],
+            5,
+            "Mn 0–500 in steps of 50, Fn 5–30 in steps of 5, L0/L 0.1–1 in steps of 0.1, L/W 1, 2, 3, 4, 5.77, 8; 5 cycles a point",
+        ),
+        Model::Full => (
+            vec![100.0, 300.0, 500.0],
+            vec![5.0, 15.0, 30.0],
+            vec![0.25, 0.5, 1.0],
+            vec![1.0, 4.0, 8.0],
+            3,
+            "coarse grid for the full model: Mn 100, 300, 500; Fn 5, 15, 30; L0/L 0.25, 0.5, 1; L/W 1, 4, 8; 3 cycles a point",
+        ),
+    };
+    let studies = vec![
+        Study {
+            name: "mn_fn",
+            x: "mn",
+            y: "fn",
+            axes: axis("mn", &mn) + &axis("fn", &fn_),
+            sets: vec![],
+        },
+        Study {
+            name: "l0_fn",
+            x: "l0_over_l",
+            y: "fn",
+            axes: axis("l0_over_l", &l0) + &axis("fn", &fn_),
+            sets: vec!["field.amplitude_mt=20.0"],
+        },
+        Study {
+            name: "ar_mn",
+            x: "aspect_ratio",
+            y: "mn",
+            axes: axis("aspect_ratio", &ar) + &axis("mn", &mn) + &axis("fn", &[10.0]),
+            sets: vec![],
+        },
+    ];
+    (studies, cycles, grid)
+}
+
+/// Best point of a study.
+type Best = Option<(f64, f64, f64)>;
+
+/// Best steady and best unsteady points of a results CSV as (blpc, mn, fn), and the count of
+/// rows per status.
+fn summarize(path: &Path) -> Result<(Best, Best, BTreeMap<String, usize>)> {
+    let mut r = csv::Reader::from_path(path)?;
+    let h = r.headers()?.clone();
+    let col = |n: &str| {
+        h.iter()
+            .position(|c| c == n)
+            .with_context(|| format!("no column {n}"))
+    };
+    let (ib, im, ifn, is) = (col("blpc")?, col("mn")?, col("fn")?, col("status")?);
+    let (mut steady, mut unsteady): (Best, Best) = (None, None);
+    let mut counts = BTreeMap::new();
+    for row in r.records() {
+        let row = row?;
+        let status = row.get(is).unwrap_or("");
+        *counts.entry(status.to_string()).or_insert(0) += 1;
+        let num = |i: usize| {
+            row.get(i)
+                .and_then(|v| v.parse::<f64>().ok())
+                .unwrap_or(f64::NAN)
+        };
+        let b = num(ib);
+        let slot = match status {
+            "steady" => &mut steady,
+            "unsteady" => &mut unsteady,
+            _ => continue,
+        };
+        if b.is_finite() && slot.is_none_or(|x| b > x.0) {
+            *slot = Some((b, num(im), num(ifn)));
+        }
+    }
+    Ok((steady, unsteady, counts))
+}
+
+fn describe(best: Best) -> String {
+    best.map_or("—".into(), |b| {
+        format!("{} at Mn {}, Fn {}", short(b.0), short(b.1), short(b.2))
+    })
+}
+
+/// Paper rows: name → (max blpc, Mn, Fn).
+fn paper() -> BTreeMap<String, (f64, f64, f64)> {
+    let mut r = csv::Reader::from_reader(PAPER_TABLE.as_bytes());
+    let mut out = BTreeMap::new();
+    for row in r.records().flatten() {
+        let f = |i: usize| {
+            row.get(i)
+                .and_then(|v| v.parse::<f64>().ok())
+                .unwrap_or(f64::NAN)
+        };
+        out.insert(row.get(0).unwrap_or("").to_string(), (f(4), f(5), f(6)));
+    }
+    out
+}
+
+/// Runs every study of every swimmer on `model` into `out` (resumable: finished points are kept)
+/// and writes `out/report.md`. `designs` is the folder of the five design files.
+pub fn reproduce(model: Model, designs: &Path, out: &Path) -> Result<PathBuf> {
+    let (studies, cycles, grid) = studies(model);
+    let model_name = match model {
+        Model::Surrogate => "surrogate",
+        Model::Full => "full",
+    };
+    std::fs::create_dir_all(out.join("plans"))?;
+    let designs = std::fs::canonicalize(designs)
+        .with_context(|| format!("designs folder {}", designs.display()))?;
+    let mut table = Vec::new();
+    let mut details = String::new();
+    for (stem, paper_name) in SWIMMERS {
+        for st in &studies {
+            let plan_path = out.join("plans").join(format!("{stem}-{}.toml", st.name));
+            let sets: Vec<String> = st.sets.iter().map(|s| format!("{s:?}")).collect();
+            let text = format!(
+                "# magswim reproduce: {} study of the {stem} swimmer on the {model_name}.\ndesign = {:?}\ncycles = {cycles}\nsets = [{}]\n{}",
+                st.name,
+                designs.join(format!("{stem}.toml")).display().to_string(),
+                sets.join(", "),
+                st.axes
+            );
+            crate::io::atomic::write_atomic(&plan_path, text.as_bytes())?;
+            let plan = Plan::load(&plan_path, model)?;
+            let dir = out.join(stem).join(st.name);
+            eprintln!("{stem} {}: {} points", st.name, plan.len());
+            run_sweep(&plan, model, &dir, (0, 1), true)?;
+            let results = dir.join("results.csv");
+            let map = read_map(&results, st.x, st.y, "blpc")?;
+            write_map(&map, &dir.join(format!("blpc_{}_{}", st.x, st.y)))?;
+            let (steady, unsteady, counts) = summarize(&results)?;
+            let counts: Vec<String> = counts.iter().map(|(s, n)| format!("{s} {n}")).collect();
+            writeln!(
+                details,
+                "| {stem} | {} | {} | {} | {} | [png]({stem}/{}/blpc_{}_{}.png) |",
+                st.name,
+                describe(steady),
+                describe(unsteady),
+                counts.join(", "),
+                st.name,
+                st.x,
+                st.y
+            )?;
+            if st.name == "mn_fn" {
+                table.push((paper_name, steady, unsteady));
+            }
+        }
+    }
+    let paper = paper();
+    let mut md = String::new();
+    writeln!(
+        md,
+        "# magswim reproduce: the paper's studies on the {model_name}\n"
+    )?;
+    writeln!(
+        md,
+        "Written by magswim {} (`magswim reproduce --model {model_name}`). Grid: {grid}. The best \
+         point is over steady runs (periodic within the steady tolerance); the best unsteady run \
+         is shown beside it, since its blpc is that of a cycle still changing.\n",
+        env!("CARGO_PKG_VERSION")
+    )?;
+    writeln!(md, "## Table 1: the best blpc over Mn × Fn\n")?;
+    writeln!(
+        md,
+        "| swimmer | paper blpc | paper (Mn, Fn) | {model_name} blpc (steady) | at (Mn, Fn) | ratio to the paper | best unsteady |"
+    )?;
+    writeln!(md, "|---|---|---|---|---|---|---|")?;
+    for (name, steady, unsteady) in &table {
+        let (pb, pm, pf) = paper
+            .get(*name)
+            .copied()
+            .unwrap_or((f64::NAN, f64::NAN, f64::NAN));
+        let (b, at, ratio) = match steady {
+            Some(b) => (
+                short(b.0),
+                format!("({}, {})", short(b.1), short(b.2)),
+                format!("{:.2}", b.0 / pb),
+            ),
+            None => ("—".into(), "—".into(), "—".into()),
+        };
+        writeln!(
+            md,
+            "| {name} | {pb} | ({pm}, {pf}) | {b} | {at} | {ratio} | {} |",
+            describe(*unsteady)
+        )?;
+    }
+    writeln!(md, "\n## Every study\n")?;
+    writeln!(
+        md,
+        "| swimmer | study | best steady blpc | best unsteady blpc | statuses | map |"
+    )?;
+    writeln!(md, "|---|---|---|---|---|---|")?;
+    md.push_str(&details);
+    let report = out.join("report.md");
+    crate::io::atomic::write_atomic(&report, md.as_bytes())?;
+    Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The embedded Table 1 has the five swimmers with the paper's numbers (SPEC).
+    #[test]
+    fn paper_table_is_embedded() {
+        let p = paper();
+        assert_eq!(p.len(), 5);
+        assert_eq!(p["finger-shaped"], (0.31, 191.0, 5.0));
+        assert_eq!(p["drag-induced"], (0.13, 53.0, 15.0));
+        for (_, name) in SWIMMERS {
+            assert!(p.contains_key(name), "{name}");
+        }
+    }
+}
