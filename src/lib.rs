@@ -15,4 +15,5 @@ pub mod rod;
 pub mod shell;
 pub mod sim;
 pub mod stokes;
+pub mod study;
 pub mod sweep;

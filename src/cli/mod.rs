@@ -3,7 +3,9 @@ mod deform;
 mod plot;
 mod reproduce;
 mod resistance;
+mod reverse;
 mod simulate;
+mod stability;
 mod sweep;
 
 use crate::design::{Design, DesignError};
@@ -39,6 +41,10 @@ pub enum Command {
     Plot(Box<plot::PlotArgs>),
     /// Run the paper's studies of the five swimmers: sweeps, maps, and a report against Table 1.
     Reproduce(Box<reproduce::ReproduceArgs>),
+    /// blpc per cycle after an initial tilt about x, y, z: maps, verdicts, stability margin.
+    Stability(Box<stability::StabilityArgs>),
+    /// Reverse the field during a run and report how the swimming direction follows.
+    Reverse(Box<reverse::ReverseArgs>),
 }
 
 /// Which model answers.
@@ -137,6 +143,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Merge(a) => sweep::run_merge(&a),
         Command::Plot(a) => plot::run(&a),
         Command::Reproduce(a) => reproduce::run(&a),
+        Command::Stability(a) => stability::run(&a),
+        Command::Reverse(a) => reverse::run(&a),
     }
 }
 

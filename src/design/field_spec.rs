@@ -122,13 +122,16 @@ impl FieldSpec {
         Ok(())
     }
 
-    /// The same protocol reversed: opposite rotation sense, or mirrored swing / oscillation.
+    /// The same protocol reversed: the opposite rotation sense for a rotating field; the
+    /// opposite mean direction for a directed oscillation (the swimmer must turn round and swim
+    /// the other way); the opposite axis for an oscillation (a half-period shift, which a
+    /// swimmer under a purely oscillating field cannot tell from the original).
     pub fn reversed(&self) -> FieldSpec {
         let mut r = self.clone();
         match self.kind {
             FieldKind::Rotating => r.sense = self.sense.map(|s| -s),
             FieldKind::DirectedOscillation => {
-                r.swing_direction = self.swing_direction.map(|p| [-p[0], -p[1], -p[2]])
+                r.axis = [-self.axis[0], -self.axis[1], -self.axis[2]]
             }
             FieldKind::Oscillating => r.axis = [-self.axis[0], -self.axis[1], -self.axis[2]],
         }
@@ -200,6 +203,9 @@ mod tests {
         let b = f.value(0.05);
         assert!((b.z.atan2(b.x).to_degrees() - 60.0).abs() < 1e-12);
         assert!((b.norm() - 0.01).abs() < 1e-15);
+        // Reversed, it swings about −x.
+        let r = f.reversed().value(0.05);
+        assert!((r.z.atan2(-r.x).to_degrees() - 60.0).abs() < 1e-12, "{r}");
     }
 
     #[test]

@@ -8,7 +8,9 @@ use crate::shell::assembly::ShellAssembly;
 use crate::shell::element::{ShellMaterial, magnetic_moment};
 use crate::shell::mesh::ShellMesh;
 use crate::shell::settings::ShellSettings;
-use crate::sim::{RunOptions, Sample, SimError, SimOutcome, SimStatus, SwimMetrics, classify};
+use crate::sim::{
+    Drive, RunOptions, Sample, SimError, SimOutcome, SimStatus, SwimMetrics, classify,
+};
 use crate::stokes::Stokeslets;
 use nalgebra::{UnitQuaternion, Vector3};
 use rayon::prelude::*;
@@ -169,6 +171,7 @@ pub fn swim(
         length: l,
     };
     let mut st = FsiStepper::new(mesh, mat, asm, fluid, opts, x0);
+    let drive = Drive::new(design, run);
     let n = s.steps_per_cycle;
     let period = design.period();
     let dt = period / n as f64;
@@ -197,7 +200,7 @@ pub fn swim(
         for i in 0..n {
             let t0 = (cycle * n + i) as f64 * dt;
             let t = t0 + dt;
-            if let Err(e) = robust_step(&mut st, design, t0, dt, s.max_step_halvings) {
+            if let Err(e) = robust_step(&mut st, &drive, t0, dt, s.max_step_halvings) {
                 status = Some(SimStatus::Diverged);
                 status_at = Some((cycle + 1, t));
                 detail = Some(format!("{e:?}"));
@@ -218,7 +221,7 @@ pub fn swim(
                 }
             }
             if cycle + 1 == run.cycles {
-                let (m, b) = (net_moment(mesh, &st.x), design.field.value(t));
+                let (m, b) = (net_moment(mesh, &st.x), drive.value(t));
                 if m.norm() > 0.0 && b.norm() > 0.0 {
                     align_sum += m.dot(&b) / (m.norm() * b.norm());
                     align_n += 1;
@@ -249,7 +252,7 @@ pub fn swim(
         Some(res) if status != SimStatus::Diverged => {
             let t_end = trajectory.last().map_or(0.0, |p| p.t);
             let x = st.x.clone();
-            let f = st.fluid_forces(&x, &design.field.value(t_end));
+            let f = st.fluid_forces(&x, &drive.value(t_end));
             flow_planes(st.fluid(), &x, &f, &centroid(&x), l, res)
                 .into_iter()
                 .map(|(name, pd)| (name.to_string(), pd))
@@ -275,12 +278,12 @@ pub fn swim(
 /// One step of `dt`, retried as 2^m backward-Euler substeps after a failure.
 fn robust_step(
     st: &mut FsiStepper<'_>,
-    design: &Design,
+    drive: &Drive,
     t0: f64,
     dt: f64,
     halvings: usize,
 ) -> Result<(), StepFailure> {
-    let err = match st.step(dt, &design.field.value(t0 + dt)) {
+    let err = match st.step(dt, &drive.value(t0 + dt)) {
         Ok(()) => return Ok(()),
         Err(e) => e,
     };
@@ -289,7 +292,7 @@ fn robust_step(
         st.restore(&x, None);
         let n = 1usize << m;
         let h = dt / n as f64;
-        if (1..=n).all(|k| st.step(h, &design.field.value(t0 + h * k as f64)).is_ok()) {
+        if (1..=n).all(|k| st.step(h, &drive.value(t0 + h * k as f64)).is_ok()) {
             st.reset_history();
             return Ok(());
         }

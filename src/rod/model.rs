@@ -11,8 +11,8 @@ use crate::rod::statics::solve_static;
 use crate::rod::stepper::{StepFailure, Stepper};
 use crate::sim::metrics::Thresholds;
 use crate::sim::{
-    Clamp, DeformOutcome, DeformRequest, RunOptions, Sample, SimError, SimOutcome, SimStatus,
-    Simulator, SwimMetrics, classify,
+    Clamp, DeformOutcome, DeformRequest, Drive, RunOptions, Sample, SimError, SimOutcome,
+    SimStatus, Simulator, SwimMetrics, classify,
 };
 use nalgebra::{Matrix6, UnitQuaternion, Vector3};
 
@@ -56,23 +56,15 @@ impl RodModel {
         })
     }
 
-    fn thresholds(&self) -> Thresholds {
-        Thresholds {
-            steady_rel: self.settings.steady_rel_tol,
-            steady_abs: self.settings.steady_abs_tol,
-            floppy_blpc: self.settings.floppy_blpc,
-        }
-    }
-
     /// One step of `dt`, retried as 2^m backward-Euler substeps after a failure.
     fn robust_step(
         &self,
         st: &mut Stepper,
-        design: &Design,
+        drive: &Drive,
         t0: f64,
         dt: f64,
     ) -> Result<(), StepFailure> {
-        let b = design.field.value(t0 + dt);
+        let b = drive.value(t0 + dt);
         let err = match st.step(dt, &b, true, None) {
             Ok(()) => return Ok(()),
             Err(e) => e,
@@ -84,7 +76,7 @@ impl RodModel {
             let n = 1usize << m;
             let h = dt / n as f64;
             if (1..=n).all(|k| {
-                st.step(h, &design.field.value(t0 + h * k as f64), false, None)
+                st.step(h, &drive.value(t0 + h * k as f64), false, None)
                     .is_ok()
             }) {
                 st.reset_history();
@@ -128,9 +120,18 @@ impl Simulator for RodModel {
         "surrogate"
     }
 
+    fn thresholds(&self) -> Thresholds {
+        Thresholds {
+            steady_rel: self.settings.steady_rel_tol,
+            steady_abs: self.settings.steady_abs_tol,
+            floppy_blpc: self.settings.floppy_blpc,
+        }
+    }
+
     fn simulate(&self, design: &Design, run: &RunOptions) -> Result<SimOutcome, SimError> {
         let body = RodBody::new(design, &self.settings);
         let s = &self.settings;
+        let drive = Drive::new(design, run);
         let mut st = Stepper::new(
             &body,
             RodState::reference(&body, run.initial_rotation),
@@ -167,7 +168,7 @@ impl Simulator for RodModel {
             for i in 0..n {
                 let t0 = (cycle * n + i) as f64 * dt;
                 let t = t0 + dt;
-                if let Err(e) = self.robust_step(&mut st, design, t0, dt) {
+                if let Err(e) = self.robust_step(&mut st, &drive, t0, dt) {
                     status = Some(SimStatus::Diverged);
                     status_at = Some((cycle + 1, t));
                     detail = Some(format!("{e:?}"));
@@ -189,7 +190,7 @@ impl Simulator for RodModel {
                     }
                 }
                 if cycle + 1 == run.cycles {
-                    let (m, b) = (st.state.net_moment(&body), design.field.value(t));
+                    let (m, b) = (st.state.net_moment(&body), drive.value(t));
                     if m.norm() > 0.0 && b.norm() > 0.0 {
                         align_sum += m.dot(&b) / (m.norm() * b.norm());
                         align_n += 1;

@@ -8,6 +8,7 @@ use crate::shell::element::ShellMaterial;
 use crate::shell::mesh::{ShellMesh, mesh_design};
 use crate::shell::settings::ShellSettings;
 use crate::shell::statics::solve_static;
+use crate::sim::metrics::Thresholds;
 use crate::sim::{
     Clamp, DeformOutcome, DeformRequest, RunOptions, SimError, SimOutcome, Simulator,
 };
@@ -71,6 +72,10 @@ fn surface(mesh: &ShellMesh, energies: &[f64], x: &[Vector3<f64>]) -> PolyData {
 impl Simulator for ShellModel {
     fn name(&self) -> &'static str {
         "full"
+    }
+
+    fn thresholds(&self) -> Thresholds {
+        self.settings.thresholds()
     }
 
     /// Free swimming in Stokes flow (src/fsi).

@@ -5,9 +5,10 @@
 pub mod metrics;
 pub mod report;
 
+use crate::design::FieldSpec;
 use crate::design::{Design, DesignError};
 use crate::io::vtk::PolyData;
-use nalgebra::{Matrix6, Rotation3};
+use nalgebra::{Matrix6, Rotation3, Vector3};
 use serde::Serialize;
 
 pub use metrics::{SwimMetrics, classify};
@@ -25,6 +26,39 @@ pub struct RunOptions {
     /// Flow planes at the end of the run, this many points a side (models that resolve the
     /// flow).
     pub flow_resolution: Option<usize>,
+    /// Reverse the field protocol ([`FieldSpec::reversed`]) from the start of this cycle on
+    /// (0-based: 2 reverses after two cycles).
+    pub reverse_at_cycle: Option<usize>,
+}
+
+/// The field a run applies: the design's protocol, reversed from
+/// [`RunOptions::reverse_at_cycle`] on.
+#[derive(Debug, Clone)]
+pub struct Drive {
+    forward: FieldSpec,
+    reversed: FieldSpec,
+    switch_at: f64,
+}
+
+impl Drive {
+    pub fn new(design: &Design, run: &RunOptions) -> Self {
+        Drive {
+            forward: design.field.clone(),
+            reversed: design.field.reversed(),
+            switch_at: run
+                .reverse_at_cycle
+                .map_or(f64::INFINITY, |k| k as f64 * design.period()),
+        }
+    }
+
+    /// B(t) [T]; a step ending exactly at the switch still sees the forward protocol.
+    pub fn value(&self, t: f64) -> Vector3<f64> {
+        if t > self.switch_at * (1.0 + 1e-12) {
+            self.reversed.value(t)
+        } else {
+            self.forward.value(t)
+        }
+    }
 }
 
 impl Default for RunOptions {
@@ -34,6 +68,7 @@ impl Default for RunOptions {
             record_frames: false,
             initial_rotation: Rotation3::identity(),
             flow_resolution: None,
+            reverse_at_cycle: None,
         }
     }
 }
@@ -154,6 +189,8 @@ pub enum SimError {
 pub trait Simulator: Send + Sync {
     /// "surrogate" or "full".
     fn name(&self) -> &'static str;
+    /// The regime thresholds of this model's settings.
+    fn thresholds(&self) -> metrics::Thresholds;
     /// Swims the design under its field protocol.
     fn simulate(&self, design: &Design, run: &RunOptions) -> Result<SimOutcome, SimError>;
     /// Static shape of the clamped design in a static field.

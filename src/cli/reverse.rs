@@ -1,0 +1,69 @@
+//! `magswim reverse`: reverse the field during the run and report whether, how fast and how
+//! completely the swimming direction follows.
+use super::{DesignArgs, design_label};
+use crate::design::DesignError;
+use crate::study::reverse::reverse;
+use anyhow::{Result, bail};
+use clap::Args;
+
+#[derive(Debug, Args)]
+pub struct ReverseArgs {
+    #[command(flatten)]
+    pub common: DesignArgs,
+    /// Cycle at whose start the field is reversed (0-based; at least 1).
+    #[arg(long, default_value_t = 3)]
+    pub at_cycle: usize,
+    /// Total cycles (default: twice --at-cycle).
+    #[arg(long)]
+    pub cycles: Option<usize>,
+}
+
+pub fn run(args: &ReverseArgs) -> Result<()> {
+    let cycles = args.cycles.unwrap_or(2 * args.at_cycle);
+    if !(1..=1000).contains(&args.at_cycle) {
+        bail!(DesignError::range(
+            "--at-cycle",
+            args.at_cycle as f64,
+            "integer in [1, 1000]"
+        ));
+    }
+    if cycles <= args.at_cycle || cycles > 2000 {
+        bail!(DesignError::range(
+            "--cycles",
+            cycles as f64,
+            "integer in (--at-cycle, 2000]"
+        ));
+    }
+    let (design, model) = args.common.load()?;
+    let r = reverse(
+        model.as_ref(),
+        &design,
+        args.at_cycle,
+        cycles,
+        model.thresholds().floppy_blpc,
+    )?;
+    let mut summary = serde_json::to_value(&r)?;
+    summary["design"] = design_label(&args.common.design).into();
+    summary["model"] = model.name().into();
+    if args.common.json {
+        println!("{summary}");
+    } else {
+        println!(
+            "{} on the {}: blpc {:.4} before the reversal at cycle {}, {:.4} after; {} (completeness {:.2}{})",
+            design.name,
+            model.name(),
+            r.before_blpc,
+            r.at_cycle,
+            r.after_blpc,
+            if r.reverses {
+                "reverses"
+            } else {
+                "does not reverse"
+            },
+            r.completeness,
+            r.cycles_to_reverse
+                .map_or(String::new(), |c| format!(", within 10 % after {c} cycles"))
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,169 @@
+//! `magswim stability`: blpc per cycle after an initial tilt about x, y and z, a map per axis and
+//! a verdict with a stability margin.
+use super::{DesignArgs, design_label};
+use crate::design::DesignError;
+use crate::io::atomic::OutputDir;
+use crate::plot::{MapData, write_map};
+use crate::study::stability::stability;
+use anyhow::{Result, bail};
+use clap::Args;
+use std::path::PathBuf;
+
+#[derive(Debug, Args)]
+pub struct StabilityArgs {
+    #[command(flatten)]
+    pub common: DesignArgs,
+    /// Tilt angles [deg]: FROM:TO:STEP or a comma list.
+    #[arg(long, default_value = "0:90:15")]
+    pub angles: String,
+    /// Axes to tilt about (any of x, y, z).
+    #[arg(long, default_value = "xyz")]
+    pub axes: String,
+    /// Cycles per run.
+    #[arg(long, default_value_t = 5)]
+    pub cycles: usize,
+    /// Relative deviation of the last cycle from the untilted blpc that still counts as settled.
+    #[arg(long, default_value_t = 0.1)]
+    pub tolerance: f64,
+    /// Write stability.csv, summary.json and a map per axis (stability_<axis>.png/.svg) here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Parses "0:90:15" or "0,30,60".
+fn parse_angles(text: &str) -> Result<Vec<f64>, DesignError> {
+    let bad = || {
+        DesignError::invalid(
+            "--angles",
+            format!(
+                "{text:?}: expected FROM:TO:STEP (STEP > 0) or a comma list, in [-180, 180] deg"
+            ),
+        )
+    };
+    let nums = |sep: char| -> Result<Vec<f64>, DesignError> {
+        text.split(sep)
+            .map(|v| v.trim().parse::<f64>().map_err(|_| bad()))
+            .collect()
+    };
+    let angles = if text.contains(':') {
+        let v = nums(':')?;
+        let [a, b, step] = v[..] else {
+            return Err(bad());
+        };
+        if !(step > 0.0) || b < a {
+            return Err(bad());
+        }
+        let n = ((b - a) / step + 1e-9).floor() as usize;
+        (0..=n).map(|k| a + step * k as f64).collect()
+    } else {
+        nums(',')?
+    };
+    if angles.is_empty()
+        || angles.len() > 1000
+        || angles.iter().any(|a| !(a.is_finite() && a.abs() <= 180.0))
+    {
+        return Err(bad());
+    }
+    Ok(angles)
+}
+
+pub fn run(args: &StabilityArgs) -> Result<()> {
+    let angles = parse_angles(&args.angles)?;
+    let axes: Vec<char> = args.axes.chars().collect();
+    if axes.is_empty() || axes.iter().any(|c| !"xyz".contains(*c)) {
+        bail!(DesignError::invalid(
+            "--axes",
+            format!("{:?}: use letters from x, y, z", args.axes)
+        ));
+    }
+    if !(1..=1000).contains(&args.cycles) {
+        bail!(DesignError::range(
+            "--cycles",
+            args.cycles as f64,
+            "integer in [1, 1000]"
+        ));
+    }
+    if !(args.tolerance > 0.0 && args.tolerance <= 10.0) {
+        bail!(DesignError::range("--tolerance", args.tolerance, "(0, 10]"));
+    }
+    let (design, model) = args.common.load()?;
+    let start = std::time::Instant::now();
+    let st = stability(
+        model.as_ref(),
+        &design,
+        &axes,
+        &angles,
+        args.cycles,
+        args.tolerance,
+    )?;
+    let wall = start.elapsed().as_secs_f64();
+    let mut summary = serde_json::to_value(&st)?;
+    summary["design"] = design_label(&args.common.design).into();
+    summary["model"] = model.name().into();
+    summary["wall_s"] = wall.into();
+    if let Some(dir) = &args.out {
+        let od = OutputDir::create(dir)?;
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.write_record(["axis", "angle_deg", "cycle", "blpc", "status"])?;
+        for r in &st.runs {
+            for (c, b) in r.per_cycle_blpc.iter().enumerate() {
+                w.write_record([
+                    r.axis.to_string(),
+                    r.angle_deg.to_string(),
+                    (c + 1).to_string(),
+                    b.to_string(),
+                    r.status.clone(),
+                ])?;
+            }
+        }
+        od.write("stability.csv", &w.into_inner()?)?;
+        od.write(
+            "summary.json",
+            serde_json::to_string_pretty(&summary)?.as_bytes(),
+        )?;
+        for &a in &axes {
+            let points = st
+                .runs
+                .iter()
+                .filter(|r| r.angle_deg == 0.0 || r.axis == a)
+                .flat_map(|r| {
+                    r.per_cycle_blpc
+                        .iter()
+                        .enumerate()
+                        .map(move |(c, b)| ((c + 1) as f64, r.angle_deg, *b, r.status.clone()))
+                })
+                .collect();
+            let map = MapData {
+                x: "cycle".into(),
+                y: format!("tilt about {a} [deg]"),
+                z: "blpc".into(),
+                points,
+            };
+            write_map(&map, &od.path(&format!("stability_{a}")))?;
+        }
+        od.commit()?;
+    }
+    if args.common.json {
+        println!("{summary}");
+    } else {
+        println!(
+            "{} on the {}: untilted blpc {:.4} ({}); {} runs in {:.2} s",
+            design.name,
+            model.name(),
+            st.reference_blpc,
+            st.reference_status,
+            st.runs.len(),
+            wall
+        );
+        for v in &st.verdicts {
+            println!(
+                "  {}: {} (margin {:.2}, worst at {}°)",
+                v.axis,
+                if v.stable { "stable" } else { "not stable" },
+                v.margin,
+                v.worst_angle_deg
+            );
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,78 @@
+//! On-the-fly reversal: the field protocol is reversed ([`crate::design::FieldSpec::reversed`])
+//! at the start of a cycle, and the swimming direction is followed cycle by cycle.
+use crate::design::Design;
+use crate::sim::{RunOptions, SimError, Simulator};
+use serde::Serialize;
+
+/// What a reversal did.
+#[derive(Debug, Clone, Serialize)]
+pub struct Reversal {
+    pub at_cycle: usize,
+    pub per_cycle_blpc: Vec<f64>,
+    pub status: String,
+    /// blpc of the last cycle before the switch.
+    pub before_blpc: f64,
+    /// blpc of the last cycle.
+    pub after_blpc: f64,
+    /// −after/before: 1 for a complete reversal at the same speed, 0 for a stop, < 0 if the
+    /// swimmer kept its direction.
+    pub completeness: f64,
+    /// The swimmer went the other way at a speed above the floppy threshold.
+    pub reverses: bool,
+    /// Cycles after the switch until blpc first came within 10 % of its final reversed value.
+    pub cycles_to_reverse: Option<usize>,
+}
+
+/// Runs `cycles` cycles with the field reversed from cycle `at_cycle` on (0-based; at least one
+/// cycle on each side), and reads the reversal off the per-cycle blpc; `floppy_blpc` is the
+/// speed below which the swimmer counts as stopped.
+pub fn reverse(
+    model: &dyn Simulator,
+    design: &Design,
+    at_cycle: usize,
+    cycles: usize,
+    floppy_blpc: f64,
+) -> Result<Reversal, SimError> {
+    let run = RunOptions {
+        cycles,
+        reverse_at_cycle: Some(at_cycle),
+        ..Default::default()
+    };
+    let out = model.simulate(design, &run)?;
+    let b = &out.metrics.per_cycle_blpc;
+    let before = if at_cycle >= 1 {
+        b.get(at_cycle - 1).copied()
+    } else {
+        None
+    }
+    .unwrap_or(f64::NAN);
+    let after = if b.len() > at_cycle {
+        b.last().copied()
+    } else {
+        None
+    }
+    .unwrap_or(f64::NAN);
+    let completeness = -after / before;
+    let reverses = after.is_finite()
+        && before.is_finite()
+        && after.signum() == -before.signum()
+        && after.abs() >= floppy_blpc;
+    let cycles_to_reverse = if reverses {
+        b.iter()
+            .skip(at_cycle)
+            .position(|&x| (x - after).abs() <= 0.1 * after.abs())
+            .map(|k| k + 1)
+    } else {
+        None
+    };
+    Ok(Reversal {
+        at_cycle,
+        per_cycle_blpc: b.clone(),
+        status: out.status.as_str().to_string(),
+        before_blpc: before,
+        after_blpc: after,
+        completeness,
+        reverses,
+        cycles_to_reverse,
+    })
+}

@@ -1,0 +1,131 @@
+//! Stability against an initial tilt: the swimmer starts rotated about x (roll), y (pitch) or z
+//! (yaw) by each angle, under the unchanged field, and its blpc is recorded cycle by cycle. An
+//! axis is stable when every tilted start settles back to the untilted steady speed.
+use crate::design::Design;
+use crate::sim::{RunOptions, SimError, SimStatus, Simulator};
+use nalgebra::{Rotation3, Vector3};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// One tilted run.
+#[derive(Debug, Clone, Serialize)]
+pub struct TiltRun {
+    pub axis: char,
+    pub angle_deg: f64,
+    /// blpc of each cycle (NaN after a run stopped early).
+    pub per_cycle_blpc: Vec<f64>,
+    pub status: String,
+}
+
+/// Verdict on one axis.
+#[derive(Debug, Clone, Serialize)]
+pub struct AxisVerdict {
+    pub axis: char,
+    pub stable: bool,
+    /// 1 − (largest relative deviation of the last cycle from the untilted blpc) / tolerance:
+    /// ≥ 0 when every angle settles within the tolerance; a run that stops early counts as −1.
+    pub margin: f64,
+    /// The angle with the largest deviation.
+    pub worst_angle_deg: f64,
+}
+
+/// The whole study.
+#[derive(Debug, Clone, Serialize)]
+pub struct Stability {
+    /// Last-cycle blpc of the untilted start, and its status (verdicts mean little unless it
+    /// is steady).
+    pub reference_blpc: f64,
+    pub reference_status: String,
+    pub tolerance: f64,
+    pub runs: Vec<TiltRun>,
+    pub verdicts: Vec<AxisVerdict>,
+    /// Smallest margin over the axes.
+    pub margin: f64,
+}
+
+/// Unit vector of a body axis name.
+fn axis_vector(a: char) -> Vector3<f64> {
+    match a {
+        'x' => Vector3::x(),
+        'y' => Vector3::y(),
+        _ => Vector3::z(),
+    }
+}
+
+/// Runs `cycles` cycles from each tilt of `angles_deg` about each of `axes` (in parallel) and
+/// judges each axis against the untilted run with relative tolerance `tolerance`.
+pub fn stability(
+    model: &dyn Simulator,
+    design: &Design,
+    axes: &[char],
+    angles_deg: &[f64],
+    cycles: usize,
+    tolerance: f64,
+) -> Result<Stability, SimError> {
+    let mut cases: Vec<(char, f64)> = vec![('x', 0.0)];
+    for &a in axes {
+        cases.extend(angles_deg.iter().filter(|&&d| d != 0.0).map(|&d| (a, d)));
+    }
+    let results: Vec<Result<TiltRun, SimError>> = cases
+        .par_iter()
+        .map(|&(axis, angle)| {
+            let run = RunOptions {
+                cycles,
+                initial_rotation: Rotation3::from_axis_angle(
+                    &nalgebra::Unit::new_normalize(axis_vector(axis)),
+                    angle.to_radians(),
+                ),
+                ..Default::default()
+            };
+            let out = model.simulate(design, &run)?;
+            let mut per_cycle = out.metrics.per_cycle_blpc.clone();
+            per_cycle.resize(cycles, f64::NAN);
+            Ok(TiltRun {
+                axis,
+                angle_deg: angle,
+                per_cycle_blpc: per_cycle,
+                status: out.status.as_str().to_string(),
+            })
+        })
+        .collect();
+    let runs: Vec<TiltRun> = results.into_iter().collect::<Result<_, _>>()?;
+    let reference = runs[0].per_cycle_blpc.last().copied().unwrap_or(f64::NAN);
+    let scale = reference.abs().max(1e-12);
+    let stopped = |r: &TiltRun| {
+        r.status == SimStatus::SelfContact.as_str() || r.status == SimStatus::Diverged.as_str()
+    };
+    let mut verdicts = Vec::new();
+    for &a in axes {
+        let mut worst = (0.0, 0.0);
+        for r in runs.iter().filter(|r| r.angle_deg == 0.0 || r.axis == a) {
+            let last = r.per_cycle_blpc.last().copied().unwrap_or(f64::NAN);
+            let dev = if stopped(r) || !last.is_finite() {
+                2.0 * tolerance
+            } else {
+                (last - reference).abs() / scale
+            };
+            if dev > worst.0 {
+                worst = (dev, r.angle_deg);
+            }
+        }
+        let margin = 1.0 - worst.0 / tolerance;
+        verdicts.push(AxisVerdict {
+            axis: a,
+            stable: margin >= 0.0,
+            margin,
+            worst_angle_deg: worst.1,
+        });
+    }
+    let margin = verdicts
+        .iter()
+        .map(|v| v.margin)
+        .fold(f64::INFINITY, f64::min);
+    Ok(Stability {
+        reference_blpc: reference,
+        reference_status: runs[0].status.clone(),
+        tolerance,
+        runs,
+        verdicts,
+        margin,
+    })
+}

@@ -1,0 +1,113 @@
+//! Regimes, on-the-fly reversal and stability against tilt (surrogate; the full model shares the
+//! same code paths through the Simulator interface).
+mod common;
+use magswim::sim::{RunOptions, SimStatus, Simulator};
+use magswim::study::reverse::reverse;
+use magswim::study::stability::stability;
+
+fn run(design: &magswim::design::Design, cycles: usize) -> magswim::sim::SimOutcome {
+    common::surrogate(&[])
+        .simulate(
+            design,
+            &RunOptions {
+                cycles,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+}
+
+/// The anguilliform film at Mn = 255, Fn = 5 curls into itself in its first cycle (negative
+/// clearance, cycle and time reported); with no field it stays straight, clear of itself.
+#[test]
+fn self_contact_is_flagged_and_a_straight_film_is_not() {
+    let mut d = common::design("designs/anguilliform.toml", &[]);
+    d.set_mn(255.0).unwrap();
+    d.set_fn(5.0).unwrap();
+    let curled = run(&d, 2);
+    assert_eq!(curled.status, SimStatus::SelfContact);
+    let (cycle, t) = curled.status_at.unwrap();
+    assert_eq!(cycle, 1);
+    assert!(t > 0.0 && t <= d.period());
+    assert!(curled.metrics.min_clearance_over_h < 0.0);
+    d.set_mn(0.0).unwrap();
+    let straight = run(&d, 2);
+    assert_ne!(straight.status, SimStatus::SelfContact);
+    assert!(
+        straight.metrics.min_clearance_over_h > 1.0,
+        "{}",
+        straight.metrics.min_clearance_over_h
+    );
+}
+
+/// A film with no magnetization feels no field: it does not move, so it is floppy, on both
+/// models.
+#[test]
+fn unmagnetized_film_is_floppy() {
+    let d = common::design(
+        "tests/data/strip.toml",
+        &["material.remanent_magnetization_ka_per_m=0"],
+    );
+    let out = run(&d, 2);
+    assert_eq!(out.status, SimStatus::Floppy);
+    assert!(out.metrics.blpc.abs() < 1e-12);
+    let full = magswim::shell::ShellModel::load(
+        Some(&common::repo("designs/x.toml")),
+        &[
+            "element_size_over_l=0.1".into(),
+            "steps_per_cycle=10".into(),
+        ],
+    )
+    .unwrap();
+    let out = full
+        .simulate(
+            &d,
+            &RunOptions {
+                cycles: 2,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+    assert_eq!(out.status, SimStatus::Floppy);
+}
+
+/// Reversing the directed field (its mean direction) is a rotation of the whole problem: the
+/// carangiform settles to exactly the reversed speed (completeness 1 within 1e-6; seen 2e-13).
+/// The finger-shaped film under a reversed rotation keeps its direction (not bi-directional,
+/// as in the paper's Table 1).
+#[test]
+fn reversal_of_the_field() {
+    let model = common::surrogate(&[]);
+    let mut d = common::design("designs/carangiform.toml", &[]);
+    d.set_mn(526.0).unwrap();
+    d.set_fn(5.0).unwrap();
+    let r = reverse(&model, &d, 4, 10, 0.005).unwrap();
+    assert!(r.reverses, "{r:?}");
+    assert!((r.completeness - 1.0).abs() < 1e-6, "{r:?}");
+    assert!(r.cycles_to_reverse.unwrap() <= 2);
+    let mut f = common::design("designs/finger-shaped.toml", &[]);
+    f.set_mn(191.0).unwrap();
+    f.set_fn(5.0).unwrap();
+    let r = reverse(&model, &f, 3, 6, 0.005).unwrap();
+    assert!(!r.reverses && r.after_blpc > 0.0, "{r:?}");
+}
+
+/// With no tilt, the stability study reproduces the plain run's blpc exactly; the carangiform
+/// recovers from a yaw of up to 90° (stable about z, margin > 0).
+#[test]
+fn zero_tilt_reproduces_the_steady_run() {
+    let model = common::surrogate(&[]);
+    let mut d = common::design("designs/carangiform.toml", &[]);
+    d.set_mn(526.0).unwrap();
+    d.set_fn(5.0).unwrap();
+    let plain = run(&d, 5);
+    let st = stability(&model, &d, &['z'], &[0.0, 30.0, 60.0, 90.0], 5, 0.1).unwrap();
+    assert_eq!(st.reference_blpc, plain.metrics.blpc);
+    assert_eq!(st.reference_status, "steady");
+    assert_eq!(st.runs.len(), 4);
+    assert!(
+        st.verdicts[0].stable && st.verdicts[0].margin > 0.0,
+        "{:?}",
+        st.verdicts
+    );
+}
