@@ -7,6 +7,8 @@
 use crate::cli::Model;
 use crate::plot::{read_map, short, write_map};
 use crate::sweep::plan::Plan;
+use crate::study::reverse::reverse;
+use crate::study::stability::stability;
 use crate::sweep::run::run_sweep;
 use anyhow::{Context, Result};
 use std::collections::BTreeMap;
@@ -136,19 +138,76 @@ fn describe(best: Best) -> String {
     })
 }
 
-/// Paper rows: name → (max blpc, Mn, Fn).
-fn paper() -> BTreeMap<String, (f64, f64, f64)> {
+/// One row of the paper's Table 1.
+#[derive(Debug, Clone, PartialEq)]
+struct PaperRow {
+    blpc: f64,
+    mn: f64,
+    fn_: f64,
+    bidirectional: String,
+    stability: String,
+}
+
+/// Paper rows by swimmer name.
+fn paper() -> BTreeMap<String, PaperRow> {
     let mut r = csv::Reader::from_reader(PAPER_TABLE.as_bytes());
     let mut out = BTreeMap::new();
     for row in r.records().flatten() {
-        let f = |i: usize| {
-            row.get(i)
-                .and_then(|v| v.parse::<f64>().ok())
-                .unwrap_or(f64::NAN)
-        };
-        out.insert(row.get(0).unwrap_or("").to_string(), (f(4), f(5), f(6)));
+        let f = |i: usize| row.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(f64::NAN);
+        let text = |i: usize| row.get(i).unwrap_or("").to_string();
+        out.insert(
+            text(0),
+            PaperRow {
+                blpc: f(4),
+                mn: f(5),
+                fn_: f(6),
+                bidirectional: text(7),
+                stability: text(8),
+            },
+        );
     }
     out
+}
+
+/// Stability and reversal of one swimmer at the paper's best (Mn, Fn), as a report row.
+fn behaviour_row(model: Model, design_path: &Path, name: &str, p: &PaperRow) -> Result<String> {
+    let args = crate::cli::DesignArgs {
+        design: design_path.to_path_buf(),
+        model,
+        mn: Some(p.mn),
+        fn_: Some(p.fn_),
+        l0_over_l: None,
+        aspect_ratio: None,
+        set: Vec::new(),
+        json: true,
+    };
+    let (design, sim) = args.load()?;
+    let (angles, cycles): (Vec<f64>, usize) = match model {
+        Model::Surrogate => ((0..=6).map(|k| 15.0 * k as f64).collect(), 5),
+        Model::Full => (vec![0.0, 45.0, 90.0], 3),
+    };
+    let st = stability(sim.as_ref(), &design, &['x', 'y', 'z'], &angles, cycles, 0.1)?;
+    let rv = reverse(sim.as_ref(), &design, 4, 8, sim.thresholds().floppy_blpc)?;
+    let axes: Vec<String> = st
+        .verdicts
+        .iter()
+        .map(|v| format!("{} {} ({})", v.axis, if v.stable { "yes" } else { "no" }, short(v.margin)))
+        .collect();
+    let stable = st.verdicts.iter().filter(|v| v.stable).count();
+    let overall = match stable {
+        3 => "fully",
+        0 => "no",
+        _ => "partially",
+    };
+    Ok(format!(
+        "| {name} | {} | {} (completeness {}) | {} | {overall}: {} | {} |",
+        p.bidirectional,
+        if rv.reverses { "yes" } else { "no" },
+        short(rv.completeness),
+        p.stability,
+        axes.join(", "),
+        st.reference_status
+    ))
 }
 
 /// Runs every study of every swimmer on `model` into `out` (resumable: finished points are kept)
@@ -223,8 +282,7 @@ pub fn reproduce(model: Model, designs: &Path, out: &Path) -> Result<PathBuf> {
     for (name, steady, unsteady) in &table {
         let (pb, pm, pf) = paper
             .get(*name)
-            .copied()
-            .unwrap_or((f64::NAN, f64::NAN, f64::NAN));
+            .map_or((f64::NAN, f64::NAN, f64::NAN), |p| (p.blpc, p.mn, p.fn_));
         let (b, at, ratio) = match steady {
             Some(b) => (
                 short(b.0),
@@ -238,6 +296,25 @@ pub fn reproduce(model: Model, designs: &Path, out: &Path) -> Result<PathBuf> {
             "| {name} | {pb} | ({pm}, {pf}) | {b} | {at} | {ratio} | {} |",
             describe(*unsteady)
         )?;
+    }
+    writeln!(md, "\n## Bi-directionality and stability at the paper's best (Mn, Fn)\n")?;
+    writeln!(
+        md,
+        "Reversal: the field is reversed at the start of cycle 4 of 8 (rotation sense, or the mean \
+         direction of a directed field); completeness is −blpc after / blpc before. Stability: \
+         initial tilt about x, y, z at {}; an axis is stable when the last cycle of every tilted \
+         start is within 10 % of the untilted blpc (margin ≥ 0).\n",
+        match model {
+            Model::Surrogate => "0–90° in steps of 15°, 5 cycles",
+            Model::Full => "0, 45°, 90°, 3 cycles",
+        }
+    )?;
+    writeln!(md, "| swimmer | paper bi-directional | {model_name} reverses | paper stability | {model_name} stability (axis, margin) | untilted status |")?;
+    writeln!(md, "|---|---|---|---|---|---|")?;
+    for (stem, name) in SWIMMERS {
+        if let Some(p) = paper.get(name) {
+            writeln!(md, "{}", behaviour_row(model, &designs.join(format!("{stem}.toml")), name, p)?)?;
+        }
     }
     writeln!(md, "\n## Every study\n")?;
     writeln!(
@@ -260,8 +337,10 @@ mod tests {
     fn paper_table_is_embedded() {
         let p = paper();
         assert_eq!(p.len(), 5);
-        assert_eq!(p["finger-shaped"], (0.31, 191.0, 5.0));
-        assert_eq!(p["drag-induced"], (0.13, 53.0, 15.0));
+        let f = &p["finger-shaped"];
+        assert_eq!((f.blpc, f.mn, f.fn_, f.bidirectional.as_str()), (0.31, 191.0, 5.0, "no"));
+        let c = &p["carangiform-like"];
+        assert_eq!((c.blpc, c.mn, c.fn_, c.stability.as_str()), (0.12, 526.0, 5.0, "fully"));
         for (_, name) in SWIMMERS {
             assert!(p.contains_key(name), "{name}");
         }
