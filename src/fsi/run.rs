@@ -248,6 +248,7 @@ pub fn swim(
         alignment,
     );
     let status = status.unwrap_or_else(|| classify(&metrics, s.thresholds()));
+    let status_at = status_at.or(Some((run.cycles, run.cycles as f64 * design.period())));
     let flow = match run.flow_resolution {
         Some(res) if status != SimStatus::Diverged => {
             let t_end = trajectory.last().map_or(0.0, |p| p.t);

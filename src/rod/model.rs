@@ -125,6 +125,7 @@ impl Simulator for RodModel {
             steady_rel: self.settings.steady_rel_tol,
             steady_abs: self.settings.steady_abs_tol,
             floppy_blpc: self.settings.floppy_blpc,
+            floppy_max_lag_deg: self.settings.floppy_max_lag_deg,
         }
     }
 
@@ -217,6 +218,7 @@ impl Simulator for RodModel {
             alignment,
         );
         let status = status.unwrap_or_else(|| classify(&metrics, self.thresholds()));
+        let status_at = status_at.or(Some((run.cycles, run.cycles as f64 * design.period())));
         Ok(SimOutcome {
             status,
             status_at,

@@ -28,6 +28,9 @@ pub struct RodSettings {
     pub steady_abs_tol: f64,
     /// |blpc| below which the swimmer is floppy (no net propulsion).
     pub floppy_blpc: f64,
+    /// Mean lag of the net moment behind the field [deg] above which the swimmer is floppy
+    /// (it no longer follows the field).
+    pub floppy_max_lag_deg: f64,
     /// Steps between self-contact checks.
     pub contact_check_every: usize,
     /// Body snapshots per cycle written with --out.
@@ -119,6 +122,13 @@ impl RodSettings {
             true,
         )?;
         check_range("surrogate.floppy_blpc", self.floppy_blpc, 0.0, 1.0, true)?;
+        check_range(
+            "surrogate.floppy_max_lag_deg",
+            self.floppy_max_lag_deg,
+            0.0,
+            180.0,
+            false,
+        )?;
         let d = &self.drag;
         check_range(
             "surrogate.drag.equivalent_radius",

@@ -47,6 +47,9 @@ pub struct ShellSettings {
     pub steady_abs_tol: f64,
     /// |blpc| below which the swimmer is floppy (no net propulsion).
     pub floppy_blpc: f64,
+    /// Mean lag of the net moment behind the field [deg] above which the swimmer is floppy
+    /// (it no longer follows the field).
+    pub floppy_max_lag_deg: f64,
 }
 
 /// Bending formulations of the shell (see [`crate::shell::element`]).
@@ -99,6 +102,13 @@ impl ShellSettings {
         check_range("full.steady_rel_tol", s.steady_rel_tol, 0.0, 1.0, true)?;
         check_range("full.steady_abs_tol", s.steady_abs_tol, 0.0, 1.0, true)?;
         check_range("full.floppy_blpc", s.floppy_blpc, 0.0, 1.0, true)?;
+        check_range(
+            "full.floppy_max_lag_deg",
+            s.floppy_max_lag_deg,
+            0.0,
+            180.0,
+            false,
+        )?;
         Ok(s)
     }
 
@@ -108,6 +118,7 @@ impl ShellSettings {
             steady_rel: self.steady_rel_tol,
             steady_abs: self.steady_abs_tol,
             floppy_blpc: self.floppy_blpc,
+            floppy_max_lag_deg: self.floppy_max_lag_deg,
         }
     }
 }

@@ -117,7 +117,8 @@ pub struct Sample {
 #[derive(Debug, Clone)]
 pub struct SimOutcome {
     pub status: SimStatus,
-    /// Where the status was found (cycle, time [s]) for self-contact and divergence.
+    /// Where the status was found (cycle, time [s]): the instant of self-contact or divergence;
+    /// the end of the run for the statuses judged from the whole run.
     pub status_at: Option<(usize, f64)>,
     /// Why the run diverged, if it did.
     pub status_detail: Option<String>,

@@ -5,7 +5,7 @@ use crate::sim::SimOutcome;
 use serde_json::{Value, json};
 
 /// The keys of [`run_summary`], in the column order of sweep results.
-pub const RESULT_FIELDS: [&str; 26] = [
+pub const RESULT_FIELDS: [&str; 28] = [
     "design",
     "name",
     "model",
@@ -26,6 +26,8 @@ pub const RESULT_FIELDS: [&str; 26] = [
     "status_detail",
     "min_clearance_over_h",
     "field_alignment",
+    "phase_lag_deg",
+    "last_cycle_change",
     "cycles",
     "steps",
     "mean_newton_iterations",
@@ -66,6 +68,8 @@ pub fn run_summary(
         "status_detail": out.status_detail,
         "min_clearance_over_h": m.min_clearance_over_h,
         "field_alignment": m.field_alignment,
+        "phase_lag_deg": m.phase_lag_deg,
+        "last_cycle_change": m.last_cycle_change,
         "cycles": cycles,
         "steps": out.steps,
         "mean_newton_iterations": out.mean_newton_iterations,

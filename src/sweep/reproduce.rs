@@ -6,9 +6,9 @@
 //! cycle, on a coarse grid that the report names.
 use crate::cli::Model;
 use crate::plot::{read_map, short, write_map};
-use crate::sweep::plan::Plan;
 use crate::study::reverse::reverse;
 use crate::study::stability::stability;
+use crate::sweep::plan::Plan;
 use crate::sweep::run::run_sweep;
 use anyhow::{Context, Result};
 use std::collections::BTreeMap;
@@ -153,7 +153,11 @@ fn paper() -> BTreeMap<String, PaperRow> {
     let mut r = csv::Reader::from_reader(PAPER_TABLE.as_bytes());
     let mut out = BTreeMap::new();
     for row in r.records().flatten() {
-        let f = |i: usize| row.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(f64::NAN);
+        let f = |i: usize| {
+            row.get(i)
+                .and_then(|v| v.parse::<f64>().ok())
+                .unwrap_or(f64::NAN)
+        };
         let text = |i: usize| row.get(i).unwrap_or("").to_string();
         out.insert(
             text(0),
@@ -186,12 +190,26 @@ fn behaviour_row(model: Model, design_path: &Path, name: &str, p: &PaperRow) -> 
         Model::Surrogate => ((0..=6).map(|k| 15.0 * k as f64).collect(), 5),
         Model::Full => (vec![0.0, 45.0, 90.0], 3),
     };
-    let st = stability(sim.as_ref(), &design, &['x', 'y', 'z'], &angles, cycles, 0.1)?;
+    let st = stability(
+        sim.as_ref(),
+        &design,
+        &['x', 'y', 'z'],
+        &angles,
+        cycles,
+        0.1,
+    )?;
     let rv = reverse(sim.as_ref(), &design, 4, 8, sim.thresholds().floppy_blpc)?;
     let axes: Vec<String> = st
         .verdicts
         .iter()
-        .map(|v| format!("{} {} ({})", v.axis, if v.stable { "yes" } else { "no" }, short(v.margin)))
+        .map(|v| {
+            format!(
+                "{} {} ({})",
+                v.axis,
+                if v.stable { "yes" } else { "no" },
+                short(v.margin)
+            )
+        })
         .collect();
     let stable = st.verdicts.iter().filter(|v| v.stable).count();
     let overall = match stable {
@@ -297,7 +315,10 @@ pub fn reproduce(model: Model, designs: &Path, out: &Path) -> Result<PathBuf> {
             describe(*unsteady)
         )?;
     }
-    writeln!(md, "\n## Bi-directionality and stability at the paper's best (Mn, Fn)\n")?;
+    writeln!(
+        md,
+        "\n## Bi-directionality and stability at the paper's best (Mn, Fn)\n"
+    )?;
     writeln!(
         md,
         "Reversal: the field is reversed at the start of cycle 4 of 8 (rotation sense, or the mean \
@@ -309,11 +330,18 @@ pub fn reproduce(model: Model, designs: &Path, out: &Path) -> Result<PathBuf> {
             Model::Full => "0, 45°, 90°, 3 cycles",
         }
     )?;
-    writeln!(md, "| swimmer | paper bi-directional | {model_name} reverses | paper stability | {model_name} stability (axis, margin) | untilted status |")?;
+    writeln!(
+        md,
+        "| swimmer | paper bi-directional | {model_name} reverses | paper stability | {model_name} stability (axis, margin) | untilted status |"
+    )?;
     writeln!(md, "|---|---|---|---|---|---|")?;
     for (stem, name) in SWIMMERS {
         if let Some(p) = paper.get(name) {
-            writeln!(md, "{}", behaviour_row(model, &designs.join(format!("{stem}.toml")), name, p)?)?;
+            writeln!(
+                md,
+                "{}",
+                behaviour_row(model, &designs.join(format!("{stem}.toml")), name, p)?
+            )?;
         }
     }
     writeln!(md, "\n## Every study\n")?;
@@ -338,9 +366,15 @@ mod tests {
         let p = paper();
         assert_eq!(p.len(), 5);
         let f = &p["finger-shaped"];
-        assert_eq!((f.blpc, f.mn, f.fn_, f.bidirectional.as_str()), (0.31, 191.0, 5.0, "no"));
+        assert_eq!(
+            (f.blpc, f.mn, f.fn_, f.bidirectional.as_str()),
+            (0.31, 191.0, 5.0, "no")
+        );
         let c = &p["carangiform-like"];
-        assert_eq!((c.blpc, c.mn, c.fn_, c.stability.as_str()), (0.12, 526.0, 5.0, "fully"));
+        assert_eq!(
+            (c.blpc, c.mn, c.fn_, c.stability.as_str()),
+            (0.12, 526.0, 5.0, "fully")
+        );
         for (_, name) in SWIMMERS {
             assert!(p.contains_key(name), "{name}");
         }
