@@ -16,6 +16,8 @@ pub struct MapData {
     pub y: String,
     pub z: String,
     pub points: Vec<(f64, f64, f64, String)>,
+    /// Polylines drawn over the cells (streamlines), in plot coordinates.
+    pub lines: Vec<Vec<(f64, f64)>>,
 }
 
 /// Index of column `name` in `header`, or of `set_<name>` (a swept input); `flag` names the
@@ -66,6 +68,7 @@ pub fn read_map(path: &Path, x: &str, y: &str, z: &str) -> Result<MapData> {
         y: y.into(),
         z: z.into(),
         points,
+        lines: Vec::new(),
     })
 }
 
@@ -186,6 +189,12 @@ fn draw<DB: DrawingBackend>(
         };
         Rectangle::new([(x0, y0), (x1, y1)], colour.filled())
     }))?;
+    for line in &d.lines {
+        chart.draw_series(LineSeries::new(
+            line.iter().copied(),
+            WHITE.mix(0.8).stroke_width(1),
+        ))?;
+    }
     let marker = |status: &str| match status {
         "self_contact" => "×",
         "floppy" => "○",

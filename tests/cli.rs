@@ -317,3 +317,56 @@ fn resistance_compare_reports_both_models() {
     assert!(ratio[5] < 0.3, "spin about the normal {ratio:?}");
     assert_eq!(v["full"].as_array().unwrap().len(), 6);
 }
+
+/// `flow` writes the plane series, maps and flow rates for the full model, and refuses the
+/// surrogate (exit code 2).
+#[test]
+fn flow_writes_planes_maps_and_rates() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("flow");
+    let o = magswim(&[
+        "flow",
+        "designs/drag-induced.toml",
+        "--model",
+        "full",
+        "--cycles",
+        "1",
+        "--frames",
+        "2",
+        "--resolution",
+        "9",
+        "--set",
+        "full.element_size_over_l=0.12",
+        "--set",
+        "full.steps_per_cycle=20",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rates = &v["flow_rates_over_lbar3_per_t"];
+    assert_eq!(rates["q"].as_array().unwrap().len(), 2);
+    assert!(rates["total"].as_f64().unwrap().is_finite());
+    for f in [
+        "flow_front.pvd",
+        "flow_top_001.vtp",
+        "flow_side.png",
+        "flow_front.svg",
+        "flow_rates.csv",
+        "summary.json",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let o2 = dir.path().join("flow2");
+    assert_bad(
+        &[
+            "flow",
+            "designs/drag-induced.toml",
+            "--out",
+            o2.to_str().unwrap(),
+        ],
+        &o2,
+        &["--model", "full"],
+    );
+}

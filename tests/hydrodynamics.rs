@@ -129,3 +129,32 @@ fn mean_spacing(x: &[Vector3<f64>]) -> f64 {
         .sum::<f64>()
         / x.len() as f64
 }
+
+/// The flow-rate integral of `magswim flow` (Stokeslets::flux_through_square) on the flow of a
+/// rigid square plate translating broadside: far away the plate is a Stokeslet of its drag F,
+/// whose flux through a square of half-side R in the plane through it is F R ln(1 + √2)/(πμ).
+/// Between R = 4L and 8L the computed flux grows by that law within 1 % (the next multipole is
+/// O((L/R)²) smaller).
+#[test]
+fn flux_of_a_translating_plate_matches_its_far_field() {
+    use faer::linalg::solvers::Solve;
+    let d = common::design("designs/carangiform.toml", &[]);
+    let mesh = magswim::shell::mesh::mesh_design(&d, 0.1 * d.length()).unwrap();
+    let (mu, l) = (d.viscosity(), d.length());
+    let fluid = Stokeslets::free(0.5 * mesh.mean_spacing(), mu);
+    let x = &mesh.nodes;
+    let u = 1e-3;
+    let rhs = faer::Mat::from_fn(3 * x.len(), 1, |i, _| if i % 3 == 2 { u } else { 0.0 });
+    let sol = fluid.mobility_matrix(x).partial_piv_lu().solve(rhs);
+    let f: Vec<Vector3<f64>> = (0..x.len())
+        .map(|k| Vector3::new(sol[(3 * k, 0)], sol[(3 * k + 1, 0)], sol[(3 * k + 2, 0)]))
+        .collect();
+    let drag: f64 = f.iter().map(|v| v.z).sum();
+    let c = x.iter().sum::<Vector3<f64>>() / x.len() as f64;
+    let q = |r: f64| fluid.flux_through_square(x, &f, &c, 2, r, 160);
+    let (r1, r2) = (4.0 * l, 8.0 * l);
+    let computed = q(r2) - q(r1);
+    let far = drag * (r2 - r1) * (1.0 + 2f64.sqrt()).ln() / (PI * mu);
+    eprintln!("flux growth {computed:.6e} against the far field {far:.6e}");
+    assert!((computed / far - 1.0).abs() < 0.01, "{computed} vs {far}");
+}

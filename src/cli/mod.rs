@@ -1,5 +1,6 @@
 //! Command-line interface: argument parsing and dispatch. No physics here.
 mod deform;
+mod flow;
 mod plot;
 mod reproduce;
 mod resistance;
@@ -45,6 +46,8 @@ pub enum Command {
     Stability(Box<stability::StabilityArgs>),
     /// Reverse the field during a run and report how the swimming direction follows.
     Reverse(Box<reverse::ReverseArgs>),
+    /// The flow over the last cycle (full model): planes, streamlines, flow rates.
+    Flow(Box<flow::FlowArgs>),
 }
 
 /// Which model answers.
@@ -145,6 +148,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Reproduce(a) => reproduce::run(&a),
         Command::Stability(a) => stability::run(&a),
         Command::Reverse(a) => reverse::run(&a),
+        Command::Flow(a) => flow::run(&a),
     }
 }
 

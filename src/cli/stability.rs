@@ -138,6 +138,7 @@ pub fn run(args: &StabilityArgs) -> Result<()> {
                 y: format!("tilt about {a} [deg]"),
                 z: "blpc".into(),
                 points,
+                lines: Vec::new(),
             };
             write_map(&map, &od.path(&format!("stability_{a}")))?;
         }

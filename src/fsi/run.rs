@@ -9,9 +9,10 @@ use crate::shell::element::{ShellMaterial, magnetic_moment};
 use crate::shell::mesh::ShellMesh;
 use crate::shell::settings::ShellSettings;
 use crate::sim::{
-    Drive, RunOptions, Sample, SimError, SimOutcome, SimStatus, SwimMetrics, classify,
+    Drive, FlowSample, RunOptions, Sample, SimError, SimOutcome, SimStatus, SwimMetrics, classify,
 };
 use crate::stokes::Stokeslets;
+use crate::study::flow::planes;
 use nalgebra::{UnitQuaternion, Vector3};
 use rayon::prelude::*;
 
@@ -92,51 +93,6 @@ fn film(mesh: &ShellMesh, x: &[Vector3<f64>]) -> PolyData {
     pd
 }
 
-/// Velocity on the front (x–z), top (x–y) and side (y–z) planes through the centroid `c`, each
-/// a `res`×`res` grid spanning 2L, as quads with point data `velocity` [m/s] and `speed` [m/s].
-pub fn flow_planes(
-    fluid: &Stokeslets,
-    x: &[Vector3<f64>],
-    f: &[Vector3<f64>],
-    c: &Vector3<f64>,
-    length: f64,
-    res: usize,
-) -> Vec<(&'static str, PolyData)> {
-    let axes = [("front", 0, 2), ("top", 0, 1), ("side", 1, 2)];
-    axes.iter()
-        .map(|&(name, a, b)| {
-            let points: Vec<Vector3<f64>> = (0..res * res)
-                .map(|k| {
-                    let (i, j) = (k % res, k / res);
-                    let mut p = *c;
-                    p[a] += length * (2.0 * i as f64 / (res - 1) as f64 - 1.0);
-                    p[b] += length * (2.0 * j as f64 / (res - 1) as f64 - 1.0);
-                    p
-                })
-                .collect();
-            let u = fluid.velocity(&points, x, f);
-            let mut pd = PolyData {
-                points: points.iter().map(|p| [p.x, p.y, p.z]).collect(),
-                polygons: (0..(res - 1) * (res - 1))
-                    .map(|k| {
-                        let (i, j) = (k % (res - 1), k / (res - 1));
-                        let q = j * res + i;
-                        vec![q, q + 1, q + res + 1, q + res]
-                    })
-                    .collect(),
-                ..Default::default()
-            };
-            pd.point_scalars
-                .push(("speed".into(), u.iter().map(|v| v.norm()).collect()));
-            pd.point_vectors.push((
-                "velocity".into(),
-                u.iter().map(|v| [v.x, v.y, v.z]).collect(),
-            ));
-            (name, pd)
-        })
-        .collect()
-}
-
 /// Swims `design` on `mesh` with the full model.
 pub fn swim(
     mesh: &ShellMesh,
@@ -196,6 +152,7 @@ pub fn swim(
     let (mut status, mut status_at, mut detail) = (None, None, None);
     let (mut align_sum, mut align_n) = (0.0, 0usize);
     let mut steps = 0usize;
+    let mut samples = Vec::new();
     'cycles: for cycle in 0..run.cycles {
         for i in 0..n {
             let t0 = (cycle * n + i) as f64 * dt;
@@ -221,6 +178,20 @@ pub fn swim(
                 }
             }
             if cycle + 1 == run.cycles {
+                if let Some(k) = run.flow_frames {
+                    let every = (n / k.clamp(1, n)).max(1);
+                    if (i + 1) % every == 0 && samples.len() < k {
+                        let x = st.x.clone();
+                        let forces = st.fluid_forces(&x, &drive.value(t));
+                        samples.push(FlowSample {
+                            t,
+                            centroid: centroid(&x),
+                            points: x,
+                            forces,
+                            fluid: *st.fluid(),
+                        });
+                    }
+                }
                 let (m, b) = (net_moment(mesh, &st.x), drive.value(t));
                 if m.norm() > 0.0 && b.norm() > 0.0 {
                     align_sum += m.dot(&b) / (m.norm() * b.norm());
@@ -253,10 +224,16 @@ pub fn swim(
         Some(res) if status != SimStatus::Diverged => {
             let t_end = trajectory.last().map_or(0.0, |p| p.t);
             let x = st.x.clone();
-            let f = st.fluid_forces(&x, &drive.value(t_end));
-            flow_planes(st.fluid(), &x, &f, &centroid(&x), l, res)
-                .into_iter()
-                .map(|(name, pd)| (name.to_string(), pd))
+            let sample = FlowSample {
+                t: t_end,
+                forces: st.fluid_forces(&x, &drive.value(t_end)),
+                centroid: centroid(&x),
+                points: x,
+                fluid: *st.fluid(),
+            };
+            planes(&sample, l, res)
+                .iter()
+                .map(|p| (p.name.to_string(), p.polydata()))
                 .collect()
         }
         _ => Vec::new(),
@@ -271,6 +248,7 @@ pub fn swim(
         trajectory,
         frames,
         flow,
+        flow_samples: samples,
         mean_krylov_iterations: st.stats.krylov_iterations as f64 / steps.max(1) as f64,
         factorizations: st.stats.factorizations,
     })

@@ -229,6 +229,7 @@ impl Simulator for RodModel {
             trajectory,
             frames,
             flow: Vec::new(),
+            flow_samples: Vec::new(),
             mean_krylov_iterations: 0.0,
             factorizations: 0,
         })

@@ -26,6 +26,9 @@ pub struct RunOptions {
     /// Flow planes at the end of the run, this many points a side (models that resolve the
     /// flow).
     pub flow_resolution: Option<usize>,
+    /// Keep the node positions and the forces on the fluid at this many evenly spaced instants
+    /// of the last cycle (models that resolve the flow), for flow fields and flow rates.
+    pub flow_frames: Option<usize>,
     /// Reverse the field protocol ([`FieldSpec::reversed`]) from the start of this cycle on
     /// (0-based: 2 reverses after two cycles).
     pub reverse_at_cycle: Option<usize>,
@@ -69,6 +72,7 @@ impl Default for RunOptions {
             initial_rotation: Rotation3::identity(),
             flow_resolution: None,
             reverse_at_cycle: None,
+            flow_frames: None,
         }
     }
 }
@@ -133,10 +137,27 @@ pub struct SimOutcome {
     pub frames: Vec<(f64, PolyData)>,
     /// Fluid velocity on named planes at the end of the run, if requested and resolved.
     pub flow: Vec<(String, PolyData)>,
+    /// The flow's sources at instants of the last cycle, if requested and resolved.
+    pub flow_samples: Vec<FlowSample>,
     /// Mean Krylov iterations per step (0 for direct solves).
     pub mean_krylov_iterations: f64,
     /// Dense factorizations of the step Jacobian (0 when every solve is a fresh sparse one).
     pub factorizations: usize,
+}
+
+/// The Stokes flow of a swimmer at one instant: point forces on the fluid at the node positions,
+/// and the fluid model that turns them into velocities anywhere.
+#[derive(Debug, Clone)]
+pub struct FlowSample {
+    /// Time [s].
+    pub t: f64,
+    /// Force points [m].
+    pub points: Vec<Vector3<f64>>,
+    /// Forces on the fluid [N].
+    pub forces: Vec<Vector3<f64>>,
+    /// Material centroid [m].
+    pub centroid: Vector3<f64>,
+    pub fluid: crate::stokes::Stokeslets,
 }
 
 /// Static shape of a clamped swimmer in a static field.

@@ -100,6 +100,7 @@ mod tests {
             trajectory: Vec::new(),
             frames: Vec::new(),
             flow: Vec::new(),
+            flow_samples: Vec::new(),
             mean_krylov_iterations: 0.0,
             factorizations: 0,
         };

@@ -134,6 +134,36 @@ impl Stokeslets {
             .collect()
     }
 
+    /// Volume flow rate [m³/s] through the square of half-side `half` centred at `center`,
+    /// normal to coordinate axis `axis` (0, 1, 2), due to point forces `f` at `sources`:
+    /// ∫ u·e_axis dA by the midpoint rule on `n` × `n` cells.
+    pub fn flux_through_square(
+        &self,
+        sources: &[Vector3<f64>],
+        f: &[Vector3<f64>],
+        center: &Vector3<f64>,
+        axis: usize,
+        half: f64,
+        n: usize,
+    ) -> f64 {
+        let (a, b) = ((axis + 1) % 3, (axis + 2) % 3);
+        let h = 2.0 * half / n as f64;
+        let points: Vec<Vector3<f64>> = (0..n * n)
+            .map(|k| {
+                let mut p = *center;
+                p[a] += -half + h * ((k % n) as f64 + 0.5);
+                p[b] += -half + h * ((k / n) as f64 + 0.5);
+                p
+            })
+            .collect();
+        self.velocity(&points, sources, f)
+            .iter()
+            .map(|u| u[axis])
+            .sum::<f64>()
+            * h
+            * h
+    }
+
     /// 6×6 resistance matrix (SI: N s/m, N s, N m s) of a rigid body carried by the force points
     /// `x` [m] (surface or mid-surface points; point forces, so no quadrature weights) about
     /// `center` [m].
