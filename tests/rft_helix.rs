@@ -121,7 +121,7 @@ fn rigid_helix_reproduces_rft_propulsion_matrix() {
 /// 1 %. (The axial formula −A12 Ω/A11 alone, which ignores the wobble Ω_y, Ω_z that a finite helix
 /// needs to stay torque-free, is 3 % off here.)
 #[test]
-fn magnetically_turned_rigid_helix_swims_at_the_force_free_speed() {
+fn magnetically_turned_rigid_helix_swims_at_the_force_free_speed_and_reverses_exactly() {
     use magswim::design::{FieldKind, FieldSpec};
     use magswim::rod::body::Bend;
     use magswim::rod::stepper::Stepper;
@@ -176,21 +176,28 @@ fn magnetically_turned_rigid_helix_swims_at_the_force_free_speed() {
         })
         .sum::<f64>()
         / orientations as f64;
-    let mut st = Stepper::new(&body, q, 1e-10, 30).unwrap();
-    let steps = 200;
-    let dt = 1.0 / steps as f64;
-    let mut x_start = 0.0;
-    for k in 1..=3 * steps {
-        let t = k as f64 * dt;
-        st.step(dt, &field.value(t), true, None)
-            .expect("step converges");
-        if k == 2 * steps {
-            x_start = st.state.centroid(&body).x;
+    // Speed over the third period (1 s) under `f`.
+    let swim = |f: &FieldSpec| {
+        let mut st = Stepper::new(&body, q.clone(), 1e-10, 30).unwrap();
+        let steps = 200;
+        let dt = 1.0 / steps as f64;
+        let mut x_start = 0.0;
+        for k in 1..=3 * steps {
+            let t = k as f64 * dt;
+            st.step(dt, &f.value(t), true, None).expect("step converges");
+            if k == 2 * steps {
+                x_start = st.state.centroid(&body).x;
+            }
         }
-    }
-    let u = st.state.centroid(&body).x - x_start; // per period of 1 s
+        st.state.centroid(&body).x - x_start
+    };
+    let u = swim(&field);
     assert!(
         (u / predicted - 1.0).abs() < 0.01,
         "swims at {u:.4e} m/s, force-free speed {predicted:.4e}"
     );
+    // The reversed rotation sense is the time-reversed drive (B(−t), up to a half-period shift),
+    // so the synchronously turning rigid helix swims back at exactly the same speed.
+    let back = swim(&field.reversed());
+    assert!((back / u + 1.0).abs() < 1e-3, "reversed: {back:.6e} against {u:.6e}");
 }
