@@ -268,27 +268,86 @@ fn draw<DB: DrawingBackend>(
     Ok(())
 }
 
+/// Renders `$draw(&root)` to `$prefix.svg` and `$prefix.png` of `$size`, each written
+/// atomically (the PNG through a hidden temporary file renamed into place).
+macro_rules! write_svg_and_png {
+    ($prefix:expr, $size:expr, $draw:expr) => {{
+        register_font();
+        let prefix: &Path = $prefix;
+        let svg_path = prefix.with_extension("svg");
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, $size).into_drawing_area();
+            $draw(&root).map_err(|e| anyhow::anyhow!("drawing the SVG: {e}"))?;
+        }
+        write_atomic(&svg_path, svg.as_bytes())?;
+        let png_path = prefix.with_extension("png");
+        let name = png_path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let tmp = png_path.with_file_name(format!(".{name}.partial.png"));
+        {
+            let root = BitMapBackend::new(&tmp, $size).into_drawing_area();
+            $draw(&root).map_err(|e| anyhow::anyhow!("drawing the PNG: {e}"))?;
+        }
+        std::fs::rename(&tmp, &png_path)
+            .with_context(|| format!("writing {}", png_path.display()))?;
+        Ok((png_path, svg_path))
+    }};
+}
+
 /// Writes `<prefix>.png` (1000×700) and `<prefix>.svg`, each atomically.
 pub fn write_map(d: &MapData, prefix: &Path) -> Result<(PathBuf, PathBuf)> {
-    register_font();
-    let size = (1000u32, 700u32);
-    let svg_path = prefix.with_extension("svg");
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        draw(&root, d).map_err(|e| anyhow::anyhow!("drawing the SVG: {e}"))?;
-    }
-    write_atomic(&svg_path, svg.as_bytes())?;
-    let png_path = prefix.with_extension("png");
-    let name = png_path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = png_path.with_file_name(format!(".{name}.partial.png"));
-    {
-        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-        draw(&root, d).map_err(|e| anyhow::anyhow!("drawing the PNG: {e}"))?;
-    }
-    std::fs::rename(&tmp, &png_path).with_context(|| format!("writing {}", png_path.display()))?;
-    Ok((png_path, svg_path))
+    write_svg_and_png!(prefix, (1000u32, 700u32), |root| draw(root, d))
+}
+
+/// Draws a parity plot of (surrogate, full) pairs with the line y = x.
+fn draw_parity<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    pairs: &[(f64, f64)],
+    title: &str,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let finite: Vec<f64> = pairs
+        .iter()
+        .flat_map(|p| [p.0, p.1])
+        .filter(|v| v.is_finite())
+        .collect();
+    let lo = finite.iter().copied().fold(0.0f64, f64::min);
+    let hi = finite.iter().copied().fold(0.0f64, f64::max);
+    let pad = 0.05 * (hi - lo).max(1e-6);
+    let (lo, hi) = (lo - pad, hi + pad);
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 16))
+        .margin(15)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(lo..hi, lo..hi)?;
+    chart
+        .configure_mesh()
+        .x_desc("surrogate blpc")
+        .y_desc("full blpc")
+        .label_style(("sans-serif", 13))
+        .draw()?;
+    chart.draw_series(LineSeries::new([(lo, lo), (hi, hi)], BLACK.mix(0.5)))?;
+    chart.draw_series(
+        pairs
+            .iter()
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+            .map(|p| Circle::new(*p, 5, BLUE.filled())),
+    )?;
+    root.present()?;
+    Ok(())
+}
+
+/// Writes `<prefix>.png` and `<prefix>.svg` parity plots (700×700), each atomically.
+pub fn write_parity(
+    pairs: &[(f64, f64)],
+    title: &str,
+    prefix: &Path,
+) -> Result<(PathBuf, PathBuf)> {
+    write_svg_and_png!(prefix, (700u32, 700u32), |root| draw_parity(
+        root, pairs, title
+    ))
 }

@@ -184,7 +184,8 @@ fn magnetically_turned_rigid_helix_swims_at_the_force_free_speed_and_reverses_ex
         let mut x_start = 0.0;
         for k in 1..=3 * steps {
             let t = k as f64 * dt;
-            st.step(dt, &f.value(t), true, None).expect("step converges");
+            st.step(dt, &f.value(t), true, None)
+                .expect("step converges");
             if k == 2 * steps {
                 x_start = st.state.centroid(&body).x;
             }
@@ -199,5 +200,8 @@ fn magnetically_turned_rigid_helix_swims_at_the_force_free_speed_and_reverses_ex
     // The reversed rotation sense is the time-reversed drive (B(−t), up to a half-period shift),
     // so the synchronously turning rigid helix swims back at exactly the same speed.
     let back = swim(&field.reversed());
-    assert!((back / u + 1.0).abs() < 1e-3, "reversed: {back:.6e} against {u:.6e}");
+    assert!(
+        (back / u + 1.0).abs() < 1e-3,
+        "reversed: {back:.6e} against {u:.6e}"
+    );
 }

@@ -250,3 +250,50 @@ fn plot_writes_the_map_and_names_the_maximum() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--x"));
 }
+
+/// `verify` reruns a sweep's fastest points and a design on both models: one row each, the
+/// agreement figures, the parity plot.
+#[test]
+fn verify_compares_both_models_on_a_sweep_and_a_design() {
+    let dir = tempfile::tempdir().unwrap();
+    let design = common::repo("designs/carangiform.toml");
+    let path = dir.path().join("plan.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "design = {:?}\ncycles = 2\n[[axes]]\nname = \"mn\"\nvalues = [300.0, 500.0]\n",
+            s(&design)
+        ),
+    )
+    .unwrap();
+    let sweep = dir.path().join("sweep");
+    ok(&["sweep", s(&path), "--out", s(&sweep)]);
+    let out = dir.path().join("verify");
+    let o = ok(&[
+        "verify",
+        s(&sweep),
+        "designs/drag-induced.toml",
+        "--top",
+        "2",
+        "--set",
+        "full.element_size_over_l=0.15",
+        "--set",
+        "full.steps_per_cycle=20",
+        "--out",
+        s(&out),
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 3, "{v}");
+    assert!(
+        rows[0]["label"].as_str().unwrap().contains("mn=500"),
+        "fastest first: {v}"
+    );
+    let a = &v["agreement"];
+    assert_eq!(a["designs"], 3);
+    assert!(a["rank_correlation"].as_f64().unwrap().abs() <= 1.0);
+    for f in ["verify.csv", "summary.json", "parity.png", "parity.svg"] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+}

@@ -8,6 +8,7 @@ mod reverse;
 mod simulate;
 mod stability;
 mod sweep;
+mod verify;
 
 use crate::design::{Design, DesignError};
 use crate::io::design_file::load_design;
@@ -48,6 +49,8 @@ pub enum Command {
     Reverse(Box<reverse::ReverseArgs>),
     /// The flow over the last cycle (full model): planes, streamlines, flow rates.
     Flow(Box<flow::FlowArgs>),
+    /// Rerun designs or a sweep's best points on both models: table, parity plot, agreement.
+    Verify(Box<verify::VerifyArgs>),
 }
 
 /// Which model answers.
@@ -149,6 +152,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Stability(a) => stability::run(&a),
         Command::Reverse(a) => reverse::run(&a),
         Command::Flow(a) => flow::run(&a),
+        Command::Verify(a) => verify::run(&a),
     }
 }
 

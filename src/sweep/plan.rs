@@ -73,6 +73,8 @@ pub struct Plan {
     pub axes: Vec<(String, Vec<f64>)>,
     /// The plan file's text, for the manifest's fingerprint.
     pub text: String,
+    /// The plan file (absolute when it could be resolved).
+    pub path: PathBuf,
 }
 
 impl Plan {
@@ -169,6 +171,7 @@ impl Plan {
             sets: file.sets,
             axes,
             text,
+            path: std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf()),
         };
         for id in 0..plan.len() {
             plan.args(id, model).load().map_err(|e| {

@@ -31,6 +31,10 @@ pub struct Manifest {
     pub total_points: usize,
     pub shard_points: usize,
     pub columns: Vec<String>,
+    /// Absolute path of the plan file when the sweep started (for `magswim verify`; not part
+    /// of the identity of the sweep).
+    #[serde(default)]
+    pub plan_path: String,
 }
 
 /// 64-bit FNV-1a of `text`, as hex (stable across Rust versions, unlike `DefaultHasher`).
@@ -125,6 +129,7 @@ pub fn run_sweep(
         total_points: plan.len(),
         shard_points: plan.shard(k, n).len(),
         columns: columns(plan),
+        plan_path: plan.path.display().to_string(),
     };
     let rows_path = out.join("rows.csv");
     let mut done = BTreeSet::new();
@@ -139,7 +144,11 @@ pub fn run_sweep(
             ));
         }
         let old: Manifest = serde_json::from_slice(&std::fs::read(out.join("manifest.json"))?)?;
-        if old != manifest {
+        if (Manifest {
+            plan_path: manifest.plan_path.clone(),
+            ..old
+        }) != manifest
+        {
             bail!(crate::design::DesignError::invalid(
                 "--resume",
                 format!(

@@ -1,0 +1,174 @@
+//! `magswim verify`: rerun designs, or the best points of a sweep, on both models and report
+//! how far the surrogate can be trusted.
+use super::{DesignArgs, Model};
+use crate::design::DesignError;
+use crate::io::atomic::OutputDir;
+use crate::plot::write_parity;
+use crate::study::verify::verify;
+use crate::sweep::plan::Plan;
+use crate::sweep::run::{Manifest, read_rows};
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use serde_json::json;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Args)]
+pub struct VerifyArgs {
+    /// Design files, or sweep directories (their best points by surrogate blpc are verified).
+    #[arg(required = true)]
+    pub targets: Vec<PathBuf>,
+    /// Points taken from each sweep directory: the K fastest that swam (steady or unsteady).
+    #[arg(long, default_value_t = 5)]
+    pub top: usize,
+    /// Cycles per run (sweeps: the plan's cycles).
+    #[arg(long, default_value_t = 3)]
+    pub cycles: usize,
+    /// Overrides for every design (path=value, surrogate.key=value, full.key=value).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
+    /// Write verify.csv, summary.json and parity.png/.svg here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print one JSON object on stdout instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The K fastest points of the sweep in `dir` that swam (steady or unsteady), as (label,
+/// arguments).
+fn sweep_cases(
+    dir: &Path,
+    top: usize,
+    sets: &[String],
+) -> Result<(Vec<(String, DesignArgs)>, usize)> {
+    let manifest: Manifest = serde_json::from_slice(
+        &std::fs::read(dir.join("manifest.json"))
+            .with_context(|| format!("{} is not a sweep directory", dir.display()))?,
+    )?;
+    let plan = Plan::load(Path::new(&manifest.plan_path), Model::Surrogate)
+        .with_context(|| format!("reloading the sweep's plan {}", manifest.plan_path))?;
+    let (header, rows) = read_rows(&dir.join("rows.csv"), false)?;
+    let col = |n: &str| {
+        header
+            .iter()
+            .position(|h| h == n)
+            .with_context(|| format!("no column {n}"))
+    };
+    let (ib, is) = (col("blpc")?, col("status")?);
+    let mut best: Vec<(usize, f64)> = rows
+        .iter()
+        .filter(|r| matches!(&r[is], "steady" | "unsteady"))
+        .filter_map(|r| Some((r[0].parse().ok()?, r[ib].parse().ok()?)))
+        .collect();
+    best.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let cases = best
+        .iter()
+        .take(top)
+        .map(|&(id, _)| {
+            let mut a = plan.args(id, Model::Surrogate);
+            a.set.extend(sets.iter().cloned());
+            (
+                format!("{} point {id} ({})", dir.display(), plan.describe(id)),
+                a,
+            )
+        })
+        .collect();
+    Ok((cases, plan.cycles))
+}
+
+pub fn run(args: &VerifyArgs) -> Result<()> {
+    if !(1..=10_000).contains(&args.top) {
+        bail!(DesignError::range(
+            "--top",
+            args.top as f64,
+            "integer in [1, 10000]"
+        ));
+    }
+    if !(1..=1000).contains(&args.cycles) {
+        bail!(DesignError::range(
+            "--cycles",
+            args.cycles as f64,
+            "integer in [1, 1000]"
+        ));
+    }
+    let mut cases = Vec::new();
+    let mut cycles = args.cycles;
+    for t in &args.targets {
+        if t.is_dir() {
+            let (c, plan_cycles) = sweep_cases(t, args.top, &args.set)?;
+            cases.extend(c);
+            cycles = plan_cycles;
+        } else {
+            let a = DesignArgs {
+                design: t.clone(),
+                model: Model::Surrogate,
+                mn: None,
+                fn_: None,
+                l0_over_l: None,
+                aspect_ratio: None,
+                set: args.set.clone(),
+                json: true,
+            };
+            a.load()?;
+            cases.push((t.display().to_string(), a));
+        }
+    }
+    if cases.is_empty() {
+        bail!(DesignError::invalid(
+            "targets",
+            "no swimming (steady or unsteady) point to verify in the given sweeps"
+        ));
+    }
+    let (rows, agreement) = verify(&cases, cycles)?;
+    let summary = json!({ "cycles": cycles, "rows": rows, "agreement": agreement });
+    if let Some(dir) = &args.out {
+        let od = OutputDir::create(dir)?;
+        let mut w = csv::Writer::from_writer(Vec::new());
+        for r in &rows {
+            w.serialize(r)?;
+        }
+        od.write("verify.csv", &w.into_inner()?)?;
+        od.write(
+            "summary.json",
+            serde_json::to_string_pretty(&summary)?.as_bytes(),
+        )?;
+        let pairs: Vec<(f64, f64)> = rows
+            .iter()
+            .map(|r| (r.surrogate_blpc, r.full_blpc))
+            .collect();
+        let title = format!(
+            "{} designs: rank correlation {:.2}, mean |rel. error| {:.2}",
+            agreement.designs, agreement.rank_correlation, agreement.mean_abs_relative_error
+        );
+        write_parity(&pairs, &title, &od.path("parity"))?;
+        od.commit()?;
+    }
+    if args.json {
+        println!("{summary}");
+    } else {
+        println!(
+            "{:<50} {:>10} {:>12} {:>10} {:>12} {:>9}",
+            "design", "surrogate", "status", "full", "status", "rel. err"
+        );
+        for r in &rows {
+            println!(
+                "{:<50} {:>10.4} {:>12} {:>10.4} {:>12} {:>9.2}",
+                r.label,
+                r.surrogate_blpc,
+                r.surrogate_status,
+                r.full_blpc,
+                r.full_status,
+                r.relative_error
+            );
+        }
+        println!(
+            "agreement: rank correlation {:.3}, mean |relative error| {:.3} (max {:.3}), same direction {:.0} %, same status {:.0} %",
+            agreement.rank_correlation,
+            agreement.mean_abs_relative_error,
+            agreement.max_abs_relative_error,
+            100.0 * agreement.same_direction,
+            100.0 * agreement.same_status
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,137 @@
+//! Surrogate against full model on the same designs: blpc and status side by side, and how well
+//! they agree (relative error, rank correlation, direction), so users learn where the surrogate
+//! can be trusted.
+use crate::cli::{DesignArgs, Model};
+use crate::sim::RunOptions;
+use anyhow::Result;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// One design on both models.
+#[derive(Debug, Clone, Serialize)]
+pub struct VerifyRow {
+    pub label: String,
+    pub surrogate_blpc: f64,
+    pub surrogate_status: String,
+    pub full_blpc: f64,
+    pub full_status: String,
+    /// (surrogate − full)/|full|.
+    pub relative_error: f64,
+}
+
+/// Agreement over all rows.
+#[derive(Debug, Clone, Serialize)]
+pub struct Agreement {
+    pub designs: usize,
+    pub mean_abs_relative_error: f64,
+    pub max_abs_relative_error: f64,
+    /// Spearman's rank correlation of the two blpc lists (ties share their mean rank).
+    pub rank_correlation: f64,
+    /// Fraction of designs swimming the same way in both models.
+    pub same_direction: f64,
+    /// Fraction with the same status.
+    pub same_status: f64,
+}
+
+/// Ranks 1..n, ties averaged.
+fn ranks(v: &[f64]) -> Vec<f64> {
+    let mut idx: Vec<usize> = (0..v.len()).collect();
+    idx.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
+    let mut r = vec![0.0; v.len()];
+    let mut i = 0;
+    while i < idx.len() {
+        let mut j = i;
+        while j + 1 < idx.len() && v[idx[j + 1]] == v[idx[i]] {
+            j += 1;
+        }
+        for &k in &idx[i..=j] {
+            r[k] = (i + j) as f64 / 2.0 + 1.0;
+        }
+        i = j + 1;
+    }
+    r
+}
+
+/// Spearman's rank correlation (NaN for fewer than two points or a constant list).
+pub fn spearman(a: &[f64], b: &[f64]) -> f64 {
+    let (ra, rb) = (ranks(a), ranks(b));
+    let n = ra.len() as f64;
+    let (ma, mb) = (ra.iter().sum::<f64>() / n, rb.iter().sum::<f64>() / n);
+    let cov: f64 = ra.iter().zip(&rb).map(|(x, y)| (x - ma) * (y - mb)).sum();
+    let (va, vb): (f64, f64) = (
+        ra.iter().map(|x| (x - ma).powi(2)).sum(),
+        rb.iter().map(|y| (y - mb).powi(2)).sum(),
+    );
+    cov / (va * vb).sqrt()
+}
+
+/// Runs every case (label, arguments) for `cycles` cycles on both models, in parallel.
+pub fn verify(
+    cases: &[(String, DesignArgs)],
+    cycles: usize,
+) -> Result<(Vec<VerifyRow>, Agreement)> {
+    let rows: Vec<VerifyRow> = cases
+        .par_iter()
+        .map(|(label, args)| -> Result<VerifyRow> {
+            let run = RunOptions {
+                cycles,
+                ..Default::default()
+            };
+            let mut out = Vec::new();
+            for model in [Model::Surrogate, Model::Full] {
+                let (design, sim) = args.load_as(model)?;
+                let o = sim.simulate(&design, &run)?;
+                out.push((o.metrics.blpc, o.status.as_str().to_string()));
+            }
+            let (s, f) = (&out[0], &out[1]);
+            Ok(VerifyRow {
+                label: label.clone(),
+                surrogate_blpc: s.0,
+                surrogate_status: s.1.clone(),
+                full_blpc: f.0,
+                full_status: f.1.clone(),
+                relative_error: (s.0 - f.0) / f.0.abs(),
+            })
+        })
+        .collect::<Result<_>>()?;
+    let n = rows.len().max(1) as f64;
+    let errs: Vec<f64> = rows
+        .iter()
+        .map(|r| r.relative_error.abs())
+        .filter(|e| e.is_finite())
+        .collect();
+    let a: Vec<f64> = rows.iter().map(|r| r.surrogate_blpc).collect();
+    let b: Vec<f64> = rows.iter().map(|r| r.full_blpc).collect();
+    let agreement = Agreement {
+        designs: rows.len(),
+        mean_abs_relative_error: errs.iter().sum::<f64>() / errs.len().max(1) as f64,
+        max_abs_relative_error: errs.iter().copied().fold(0.0, f64::max),
+        rank_correlation: spearman(&a, &b),
+        same_direction: rows
+            .iter()
+            .filter(|r| r.surrogate_blpc.signum() == r.full_blpc.signum())
+            .count() as f64
+            / n,
+        same_status: rows
+            .iter()
+            .filter(|r| r.surrogate_status == r.full_status)
+            .count() as f64
+            / n,
+    };
+    Ok((rows, agreement))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Spearman's ρ: 1 for any increasing relation, −1 for a decreasing one, ties averaged
+    /// (the textbook value for x = 1..5, y = 1, 2, 2, 4, 5 is 0.9747).
+    #[test]
+    fn rank_correlation() {
+        let x = [1.0, 2.0, 3.0, 4.0, 5.0];
+        assert!((spearman(&x, &x.map(|v: f64| v.powi(3))) - 1.0).abs() < 1e-12);
+        assert!((spearman(&x, &x.map(|v| -v)) + 1.0).abs() < 1e-12);
+        assert!((spearman(&x, &[1.0, 2.0, 2.0, 4.0, 5.0]) - 0.974_679).abs() < 1e-6);
+    }
+}
