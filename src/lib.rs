@@ -6,6 +6,7 @@
 //! hard-magnetic body torques) and, later, the full-order shell–Stokeslet model.
 pub mod cli;
 pub mod design;
+pub mod export;
 pub mod fsi;
 pub mod io;
 pub mod numerics;

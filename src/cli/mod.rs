@@ -1,5 +1,6 @@
 //! Command-line interface: argument parsing and dispatch. No physics here.
 mod deform;
+mod export;
 mod flow;
 mod plot;
 mod reproduce;
@@ -51,6 +52,8 @@ pub enum Command {
     Flow(Box<flow::FlowArgs>),
     /// Rerun designs or a sweep's best points on both models: table, parity plot, agreement.
     Verify(Box<verify::VerifyArgs>),
+    /// Export a design as a lab specification: design file, outline SVG/DXF, sheet.
+    Export(Box<export::ExportArgs>),
 }
 
 /// Which model answers.
@@ -153,6 +156,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Reverse(a) => reverse::run(&a),
         Command::Flow(a) => flow::run(&a),
         Command::Verify(a) => verify::run(&a),
+        Command::Export(a) => export::run(&a),
     }
 }
 
