@@ -8,9 +8,7 @@ use crate::shell::assembly::ShellAssembly;
 use crate::shell::element::{ShellMaterial, magnetic_moment};
 use crate::shell::mesh::ShellMesh;
 use crate::shell::settings::ShellSettings;
-use crate::sim::{
-    Drive, FlowSample, RunOptions, Sample, SimError, SimOutcome, SimStatus, SwimMetrics, classify,
-};
+use crate::sim::{Drive, FlowSample, RunOptions, Sample, SimError, SimOutcome, SimStatus, Tally};
 use crate::stokes::Stokeslets;
 use crate::study::flow::planes;
 use nalgebra::{UnitQuaternion, Vector3};
@@ -147,10 +145,10 @@ pub fn swim(
     if run.record_frames {
         frames.push((0.0, film(mesh, &st.x)));
     }
-    let mut x_at_cycle = vec![trajectory[0].centroid[0]];
-    let mut min_dist = min_node_distance(&mesh.nodes, &st.x, h);
-    let (mut status, mut status_at, mut detail) = (None, None, None);
-    let (mut align_sum, mut align_n) = (0.0, 0usize);
+    let mut tally = Tally::new(
+        trajectory[0].centroid[0],
+        min_node_distance(&mesh.nodes, &st.x, h),
+    );
     let mut steps = 0usize;
     let mut samples = Vec::new();
     'cycles: for cycle in 0..run.cycles {
@@ -158,9 +156,7 @@ pub fn swim(
             let t0 = (cycle * n + i) as f64 * dt;
             let t = t0 + dt;
             if let Err(e) = robust_step(&mut st, &drive, t0, dt, s.max_step_halvings) {
-                status = Some(SimStatus::Diverged);
-                status_at = Some((cycle + 1, t));
-                detail = Some(format!("{e:?}"));
+                tally.diverged((cycle + 1, t), format!("{e:?}"));
                 break 'cycles;
             }
             steps += 1;
@@ -168,14 +164,10 @@ pub fn swim(
             if run.record_frames && (i + 1) % frame_every == 0 {
                 frames.push((t, film(mesh, &st.x)));
             }
-            if (i + 1) % s.contact_check_every == 0 || i + 1 == n {
-                let d = min_node_distance(&mesh.nodes, &st.x, h);
-                min_dist = min_dist.min(d);
-                if d < h {
-                    status = Some(SimStatus::SelfContact);
-                    status_at = Some((cycle + 1, t));
-                    break 'cycles;
-                }
+            if ((i + 1) % s.contact_check_every == 0 || i + 1 == n)
+                && tally.contact(min_node_distance(&mesh.nodes, &st.x, h), h, (cycle + 1, t))
+            {
+                break 'cycles;
             }
             if cycle + 1 == run.cycles {
                 if let Some(k) = run.flow_frames {
@@ -192,34 +184,18 @@ pub fn swim(
                         });
                     }
                 }
-                let (m, b) = (net_moment(mesh, &st.x), drive.value(t));
-                if m.norm() > 0.0 && b.norm() > 0.0 {
-                    align_sum += m.dot(&b) / (m.norm() * b.norm());
-                    align_n += 1;
-                }
+                tally.alignment(&net_moment(mesh, &st.x), &drive.value(t));
             }
         }
-        x_at_cycle.push(centroid(&st.x).x);
+        tally.cycle_end(centroid(&st.x).x);
     }
-    let clearance = if min_dist.is_finite() {
-        min_dist / h - 1.0
-    } else {
-        f64::MAX
-    };
-    let alignment = if align_n > 0 {
-        align_sum / align_n as f64
-    } else {
-        0.0
-    };
-    let metrics = SwimMetrics::from_cycles(
-        &x_at_cycle,
+    let (metrics, status, at, detail) = tally.finish(
+        h,
         design.l_bar(),
         design.frequency(),
-        clearance,
-        alignment,
+        run.cycles,
+        s.thresholds(),
     );
-    let status = status.unwrap_or_else(|| classify(&metrics, s.thresholds()));
-    let status_at = status_at.or(Some((run.cycles, run.cycles as f64 * design.period())));
     let flow = match run.flow_resolution {
         Some(res) if status != SimStatus::Diverged => {
             let t_end = trajectory.last().map_or(0.0, |p| p.t);
@@ -240,7 +216,7 @@ pub fn swim(
     };
     Ok(SimOutcome {
         status,
-        status_at,
+        status_at: Some(at),
         status_detail: detail,
         metrics,
         steps,

@@ -12,7 +12,7 @@ use crate::rod::stepper::{StepFailure, Stepper};
 use crate::sim::metrics::Thresholds;
 use crate::sim::{
     Clamp, DeformOutcome, DeformRequest, Drive, RunOptions, Sample, SimError, SimOutcome,
-    SimStatus, Simulator, SwimMetrics, classify,
+    Simulator, Tally,
 };
 use nalgebra::{Matrix6, UnitQuaternion, Vector3};
 
@@ -159,10 +159,7 @@ impl Simulator for RodModel {
         if run.record_frames {
             frames.push((0.0, surface(&body, &st.state)));
         }
-        let mut x_at_cycle = vec![trajectory[0].centroid[0]];
-        let mut min_clear = st.state.min_clearance(&body);
-        let (mut status, mut status_at, mut detail) = (None, None, None);
-        let (mut align_sum, mut align_n) = (0.0, 0usize);
+        let mut tally = Tally::new(trajectory[0].centroid[0], st.state.min_clearance(&body));
         let mut iterations = 0usize;
         let mut steps = 0usize;
         'cycles: for cycle in 0..run.cycles {
@@ -170,9 +167,7 @@ impl Simulator for RodModel {
                 let t0 = (cycle * n + i) as f64 * dt;
                 let t = t0 + dt;
                 if let Err(e) = self.robust_step(&mut st, &drive, t0, dt) {
-                    status = Some(SimStatus::Diverged);
-                    status_at = Some((cycle + 1, t));
-                    detail = Some(format!("{e:?}"));
+                    tally.diverged((cycle + 1, t), format!("{e:?}"));
                     break 'cycles;
                 }
                 steps += 1;
@@ -181,47 +176,27 @@ impl Simulator for RodModel {
                 if run.record_frames && (i + 1) % frame_every == 0 {
                     frames.push((t, surface(&body, &st.state)));
                 }
-                if (i + 1) % s.contact_check_every == 0 || i + 1 == n {
-                    let clear = st.state.min_clearance(&body);
-                    min_clear = min_clear.min(clear);
-                    if clear < h {
-                        status = Some(SimStatus::SelfContact);
-                        status_at = Some((cycle + 1, t));
-                        break 'cycles;
-                    }
+                if ((i + 1) % s.contact_check_every == 0 || i + 1 == n)
+                    && tally.contact(st.state.min_clearance(&body), h, (cycle + 1, t))
+                {
+                    break 'cycles;
                 }
                 if cycle + 1 == run.cycles {
-                    let (m, b) = (st.state.net_moment(&body), drive.value(t));
-                    if m.norm() > 0.0 && b.norm() > 0.0 {
-                        align_sum += m.dot(&b) / (m.norm() * b.norm());
-                        align_n += 1;
-                    }
+                    tally.alignment(&st.state.net_moment(&body), &drive.value(t));
                 }
             }
-            x_at_cycle.push(st.state.centroid(&body).x);
+            tally.cycle_end(st.state.centroid(&body).x);
         }
-        let clearance = if min_clear.is_finite() {
-            min_clear / h - 1.0
-        } else {
-            f64::MAX
-        };
-        let alignment = if align_n > 0 {
-            align_sum / align_n as f64
-        } else {
-            0.0
-        };
-        let metrics = SwimMetrics::from_cycles(
-            &x_at_cycle,
+        let (metrics, status, at, detail) = tally.finish(
+            h,
             design.l_bar(),
             design.frequency(),
-            clearance,
-            alignment,
+            run.cycles,
+            self.thresholds(),
         );
-        let status = status.unwrap_or_else(|| classify(&metrics, self.thresholds()));
-        let status_at = status_at.or(Some((run.cycles, run.cycles as f64 * design.period())));
         Ok(SimOutcome {
             status,
-            status_at,
+            status_at: Some(at),
             status_detail: detail,
             metrics,
             steps,

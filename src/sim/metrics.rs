@@ -58,6 +58,92 @@ impl SwimMetrics {
     }
 }
 
+/// What a swimming run accumulates step by step, the same for both models: centroid x at each
+/// cycle start, the smallest distance between non-adjacent parts, the field alignment of the last
+/// cycle, and why the run stopped early, if it did.
+#[derive(Debug)]
+pub struct Tally {
+    x_at_cycle: Vec<f64>,
+    min_distance: f64,
+    align_sum: f64,
+    align_n: usize,
+    stopped: Option<(SimStatus, (usize, f64), Option<String>)>,
+}
+
+impl Tally {
+    /// Starts at centroid x `x0` [m] with non-adjacent parts `d0` [m] apart.
+    pub fn new(x0: f64, d0: f64) -> Self {
+        Tally {
+            x_at_cycle: vec![x0],
+            min_distance: d0,
+            align_sum: 0.0,
+            align_n: 0,
+            stopped: None,
+        }
+    }
+
+    /// Records the centroid x at the end of a cycle.
+    pub fn cycle_end(&mut self, x: f64) {
+        self.x_at_cycle.push(x);
+    }
+
+    /// Records the distance `d` between non-adjacent parts at (cycle, t); true (and the run
+    /// marked self_contact) when it is below the thickness `h`.
+    pub fn contact(&mut self, d: f64, h: f64, at: (usize, f64)) -> bool {
+        self.min_distance = self.min_distance.min(d);
+        let touching = d < h;
+        if touching {
+            self.stopped = Some((SimStatus::SelfContact, at, None));
+        }
+        touching
+    }
+
+    /// Marks the run diverged at (cycle, t), for `reason`.
+    pub fn diverged(&mut self, at: (usize, f64), reason: String) {
+        self.stopped = Some((SimStatus::Diverged, at, Some(reason)));
+    }
+
+    /// Adds cos(angle) between the net moment `m` and the field `b` (skipped if either is 0).
+    pub fn alignment(&mut self, m: &nalgebra::Vector3<f64>, b: &nalgebra::Vector3<f64>) {
+        if m.norm() > 0.0 && b.norm() > 0.0 {
+            self.align_sum += m.dot(b) / (m.norm() * b.norm());
+            self.align_n += 1;
+        }
+    }
+
+    /// Metrics, status, where it was found and why (for film thickness `h` [m], L̄ [m],
+    /// frequency [Hz] and a budget of `cycles` cycles): an early stop keeps its status and
+    /// instant; otherwise the run is classified at its end.
+    pub fn finish(
+        self,
+        h: f64,
+        l_bar: f64,
+        frequency: f64,
+        cycles: usize,
+        th: Thresholds,
+    ) -> (SwimMetrics, SimStatus, (usize, f64), Option<String>) {
+        let clearance = if self.min_distance.is_finite() {
+            self.min_distance / h - 1.0
+        } else {
+            f64::MAX
+        };
+        let alignment = if self.align_n > 0 {
+            self.align_sum / self.align_n as f64
+        } else {
+            0.0
+        };
+        let metrics =
+            SwimMetrics::from_cycles(&self.x_at_cycle, l_bar, frequency, clearance, alignment);
+        match self.stopped {
+            Some((status, at, detail)) => (metrics, status, at, detail),
+            None => {
+                let status = classify(&metrics, th);
+                (metrics, status, (cycles, cycles as f64 / frequency), None)
+            }
+        }
+    }
+}
+
 /// Thresholds of the regime classification.
 #[derive(Debug, Clone, Copy)]
 pub struct Thresholds {

@@ -11,7 +11,7 @@ use crate::io::vtk::PolyData;
 use nalgebra::{Matrix6, Rotation3, Vector3};
 use serde::Serialize;
 
-pub use metrics::{SwimMetrics, classify};
+pub use metrics::{SwimMetrics, Tally, classify};
 pub use report::run_summary;
 
 /// What the caller wants from a swimming run.
