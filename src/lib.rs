@@ -10,6 +10,7 @@ pub mod export;
 pub mod fsi;
 pub mod io;
 pub mod numerics;
+pub mod optimize;
 pub mod plot;
 pub mod reference;
 pub mod rod;

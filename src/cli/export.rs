@@ -40,23 +40,50 @@ pub fn run(args: &ExportArgs) -> Result<()> {
             "integer in [1, 1000]"
         ));
     }
+    let (dir, blpc) = write_spec(
+        &args.common,
+        args.verify.is_some(),
+        args.cycles,
+        serde_json::Map::new(),
+        &args.out,
+    )?;
     let (design, _) = args.common.load()?;
-    let label = design_label(&args.common.design);
+    println!(
+        "{}: {} (surrogate blpc {blpc:.4})",
+        dir.display(),
+        design.name
+    );
+    Ok(())
+}
+
+/// Writes the specification of the design of `common` into `out` (design.toml, outline.svg,
+/// outline.dxf, spec.json, spec.md), with predictions of the surrogate and, if `with_full`, the
+/// full model over `cycles` cycles; `extra` entries are added to spec.json (and listed in
+/// spec.md). Returns the directory and the surrogate blpc.
+pub fn write_spec(
+    common: &DesignArgs,
+    with_full: bool,
+    cycles: usize,
+    extra: serde_json::Map<String, Value>,
+    out: &std::path::Path,
+) -> Result<(PathBuf, f64)> {
+    let (design, _) = common.load()?;
+    let label = design_label(&common.design);
     let run = RunOptions {
-        cycles: args.cycles,
+        cycles,
         ..Default::default()
     };
     let mut predictions = serde_json::Map::new();
     let mut models = vec![Model::Surrogate];
-    if args.verify.is_some() {
+    if with_full {
         models.push(Model::Full);
     }
     for m in models {
-        let (d, sim) = args.common.load_as(m)?;
+        let (d, sim) = common.load_as(m)?;
         let out = sim.simulate(&d, &run)?;
         predictions.insert(
             sim.name().into(),
-            run_summary(&label, &d, sim.name(), &out, args.cycles),
+            run_summary(&label, &d, sim.name(), &out, cycles),
         );
     }
     let mesh = mesh_design(&design, 0.02 * design.length())
@@ -77,6 +104,7 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         "fluid": design.fluid,
         "nondimensional": {"mn": nd.mn, "fn": nd.fn_, "l0_over_l": nd.l0_over_l, "aspect_ratio": nd.aspect_ratio},
         "predictions": Value::Object(predictions.clone()),
+        "extra": Value::Object(extra.clone()),
         "magswim_version": env!("CARGO_PKG_VERSION"),
         "command": command.join(" "),
     });
@@ -126,7 +154,7 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         "- Mn = {:.1}, Fn = {:.2}, L0/L = {:.2}, L/W = {:.2}",
         nd.mn, nd.fn_, nd.l0_over_l, nd.aspect_ratio
     )?;
-    writeln!(md, "\n## Predictions ({} cycles)\n", args.cycles)?;
+    writeln!(md, "\n## Predictions ({cycles} cycles)\n")?;
     writeln!(
         md,
         "| model | blpc | speed [mm/s] | status | min clearance [h] | phase lag [deg] |"
@@ -143,20 +171,22 @@ pub fn run(args: &ExportArgs) -> Result<()> {
             p["phase_lag_deg"].as_f64().unwrap_or(f64::NAN)
         )?;
     }
-    let od = OutputDir::create(&args.out)?;
+    for (key, value) in &extra {
+        writeln!(
+            md,
+            "\n## {key}\n\n```json\n{}\n```",
+            serde_json::to_string_pretty(value)?
+        )?;
+    }
+    let od = OutputDir::create(out)?;
     od.write("design.toml", toml::to_string(&design)?.as_bytes())?;
     od.write("outline.svg", outline_svg(&loops).as_bytes())?;
     od.write("outline.dxf", outline_dxf(&loops).as_bytes())?;
     od.write("spec.json", serde_json::to_string_pretty(&spec)?.as_bytes())?;
     od.write("spec.md", md.as_bytes())?;
     let dir = od.commit()?;
-    println!(
-        "{}: {} (surrogate blpc {:.4})",
-        dir.display(),
-        design.name,
-        predictions["surrogate"]["blpc"]
-            .as_f64()
-            .unwrap_or(f64::NAN)
-    );
-    Ok(())
+    let blpc = predictions["surrogate"]["blpc"]
+        .as_f64()
+        .unwrap_or(f64::NAN);
+    Ok((dir, blpc))
 }

@@ -2,6 +2,7 @@
 mod deform;
 mod export;
 mod flow;
+mod optimize;
 mod plot;
 mod reproduce;
 mod resistance;
@@ -54,6 +55,9 @@ pub enum Command {
     Verify(Box<verify::VerifyArgs>),
     /// Export a design as a lab specification: design file, outline SVG/DXF, sheet.
     Export(Box<export::ExportArgs>),
+    /// The main job: the fastest steady, stable, contact-free design on the surrogate, verified
+    /// on the full model and exported (default design: designs/carangiform.toml).
+    Optimize(Box<optimize::OptimizeArgs>),
 }
 
 /// Which model answers.
@@ -66,7 +70,7 @@ pub enum Model {
 }
 
 /// Options shared by every command that runs a swimmer.
-#[derive(Debug, Args)]
+#[derive(Debug, Clone, Args)]
 pub struct DesignArgs {
     /// Design file (TOML), e.g. designs/carangiform.toml.
     pub design: PathBuf,
@@ -142,6 +146,103 @@ impl DesignArgs {
     }
 }
 
+/// Parameters [`DesignArgs::assign`] knows by name, besides `direction_deg.K.PLANE` and dotted
+/// design/model paths.
+pub const PARAMETERS: [&str; 6] = [
+    "mn",
+    "fn",
+    "l0_over_l",
+    "aspect_ratio",
+    "field_mt",
+    "frequency_hz",
+];
+
+impl DesignArgs {
+    /// Checks that `name` is a parameter [`DesignArgs::assign`] can set; `field` names it in
+    /// the error.
+    pub fn check_parameter(name: &str, field: &str) -> Result<(), DesignError> {
+        if PARAMETERS.contains(&name) || name.contains('.') {
+            if name.starts_with("direction_deg.") {
+                segment_direction(name, 0.0, field)?;
+            }
+            return Ok(());
+        }
+        Err(DesignError::invalid(
+            field,
+            format!(
+                "unknown parameter {name:?}: use one of {}, direction_deg.K.PLANE (segment K's \
+                 direction at an angle in the plane xz, yz or xy, from its first axis) or a dotted \
+                 design/model path",
+                PARAMETERS.join(", ")
+            ),
+        ))
+    }
+
+    /// Sets parameter `name` (see [`DesignArgs::check_parameter`]) to `value`.
+    pub fn assign(&mut self, name: &str, value: f64) -> Result<(), DesignError> {
+        match name {
+            "mn" => self.mn = Some(value),
+            "fn" => self.fn_ = Some(value),
+            "l0_over_l" => self.l0_over_l = Some(value),
+            "aspect_ratio" => self.aspect_ratio = Some(value),
+            "field_mt" => self.set.push(format!("field.amplitude_mt={value}")),
+            "frequency_hz" => self.set.push(format!("field.frequency_hz={value}")),
+            n if n.starts_with("direction_deg.") => {
+                let set = segment_direction(n, value, n)?;
+                self.set.push(set);
+            }
+            path => {
+                Self::check_parameter(path, path)?;
+                self.set.push(format!("{path}={value}"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `direction_deg.K.PLANE` at `deg` degrees as a `--set` of segment K's direction: the unit
+/// vector at that angle from the plane's first axis towards its second.
+fn segment_direction(name: &str, deg: f64, field: &str) -> Result<String, DesignError> {
+    let bad = || {
+        DesignError::invalid(
+            field,
+            format!(
+                "{name:?}: expected direction_deg.K.PLANE with K a segment index and PLANE one of xz, yz, xy"
+            ),
+        )
+    };
+    let mut parts = name.split('.').skip(1);
+    let k: usize = parts.next().and_then(|k| k.parse().ok()).ok_or_else(bad)?;
+    let plane = parts.next().ok_or_else(bad)?;
+    if parts.next().is_some() {
+        return Err(bad());
+    }
+    let axis = |c: char| match c {
+        'x' => Some(0),
+        'y' => Some(1),
+        'z' => Some(2),
+        _ => None,
+    };
+    let mut chars = plane.chars();
+    let (Some(a), Some(b), None) = (
+        chars.next().and_then(axis),
+        chars.next().and_then(axis),
+        chars.next(),
+    ) else {
+        return Err(bad());
+    };
+    if a == b {
+        return Err(bad());
+    }
+    let mut d = [0.0; 3];
+    d[a] = deg.to_radians().cos();
+    d[b] = deg.to_radians().sin();
+    Ok(format!(
+        "magnetization.segments.{k}.direction=[{}, {}, {}]",
+        d[0], d[1], d[2]
+    ))
+}
+
 /// Runs the parsed command.
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
@@ -157,6 +258,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Flow(a) => flow::run(&a),
         Command::Verify(a) => verify::run(&a),
         Command::Export(a) => export::run(&a),
+        Command::Optimize(a) => optimize::run(&a),
     }
 }
 

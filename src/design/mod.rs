@@ -33,6 +33,30 @@ pub struct Design {
     pub fluid: Fluid,
     pub magnetization: Magnetization,
     pub field: FieldSpec,
+    /// Search space of `magswim optimize` (optional; flags override it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimize: Option<SearchSpace>,
+}
+
+/// What `magswim optimize` may vary, within which bounds, and the strongest field the coils
+/// give.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SearchSpace {
+    #[serde(default)]
+    pub vary: Vec<Bound>,
+    /// Largest field amplitude the coils give [mT].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coil_max_mt: Option<f64>,
+}
+
+/// One decision variable: a parameter name (as for `--vary` and sweep axes) and its bounds.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Bound {
+    pub name: String,
+    pub lower: f64,
+    pub upper: f64,
 }
 
 /// Film outline and dimensions.

@@ -17,6 +17,11 @@ pub struct VerifyRow {
     pub full_status: String,
     /// (surrogate − full)/|full|.
     pub relative_error: f64,
+    /// Contact margins (closest non-adjacent parts / h − 1) and phase lags behind the field.
+    pub surrogate_clearance_over_h: f64,
+    pub full_clearance_over_h: f64,
+    pub surrogate_phase_lag_deg: f64,
+    pub full_phase_lag_deg: f64,
 }
 
 /// Agreement over all rows.
@@ -81,7 +86,12 @@ pub fn verify(
             for model in [Model::Surrogate, Model::Full] {
                 let (design, sim) = args.load_as(model)?;
                 let o = sim.simulate(&design, &run)?;
-                out.push((o.metrics.blpc, o.status.as_str().to_string()));
+                out.push((
+                    o.metrics.blpc,
+                    o.status.as_str().to_string(),
+                    o.metrics.min_clearance_over_h,
+                    o.metrics.phase_lag_deg,
+                ));
             }
             let (s, f) = (&out[0], &out[1]);
             Ok(VerifyRow {
@@ -91,6 +101,10 @@ pub fn verify(
                 full_blpc: f.0,
                 full_status: f.1.clone(),
                 relative_error: (s.0 - f.0) / f.0.abs(),
+                surrogate_clearance_over_h: s.2,
+                full_clearance_over_h: f.2,
+                surrogate_phase_lag_deg: s.3,
+                full_phase_lag_deg: f.3,
             })
         })
         .collect::<Result<_>>()?;

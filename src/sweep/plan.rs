@@ -5,8 +5,8 @@
 //! cycles = 5
 //! sets = ["surrogate.steps_per_cycle=100"] # optional, applied to every point
 //! [[axes]]
-//! name = "mn"                              # mn, fn, l0_over_l, aspect_ratio, field_mt,
-//! range = { from = 0, to = 500, steps = 11 }  # frequency_hz, or a design/model path
+//! name = "mn"                              # a parameter of DesignArgs::assign
+//! range = { from = 0, to = 500, steps = 11 }
 //! [[axes]]
 //! name = "fn"
 //! values = [5, 10, 20, 30]
@@ -53,16 +53,6 @@ fn default_cycles() -> usize {
     5
 }
 
-/// Parameters an axis can name besides a dotted design or model path.
-pub const NAMED: [&str; 6] = [
-    "mn",
-    "fn",
-    "l0_over_l",
-    "aspect_ratio",
-    "field_mt",
-    "frequency_hz",
-];
-
 /// A validated plan: the design path resolved, every axis expanded to its values.
 #[derive(Debug, Clone)]
 pub struct Plan {
@@ -105,15 +95,7 @@ impl Plan {
         let mut axes = Vec::new();
         for (k, a) in file.axes.iter().enumerate() {
             let field = format!("axes[{k}] ({})", a.name);
-            if !NAMED.contains(&a.name.as_str()) && !a.name.contains('.') {
-                return Err(DesignError::invalid(
-                    format!("{field}.name"),
-                    format!(
-                        "unknown parameter: use one of {} or a dotted design/model path",
-                        NAMED.join(", ")
-                    ),
-                ));
-            }
+            DesignArgs::check_parameter(&a.name, &format!("{field}.name"))?;
             if axes.iter().any(|(n, _): &(String, Vec<f64>)| *n == a.name) {
                 return Err(DesignError::invalid(
                     format!("{field}.name"),
@@ -228,15 +210,7 @@ impl Plan {
             json: true,
         };
         for ((name, _), v) in self.axes.iter().zip(self.values(id)) {
-            match name.as_str() {
-                "mn" => a.mn = Some(v),
-                "fn" => a.fn_ = Some(v),
-                "l0_over_l" => a.l0_over_l = Some(v),
-                "aspect_ratio" => a.aspect_ratio = Some(v),
-                "field_mt" => a.set.push(format!("field.amplitude_mt={v}")),
-                "frequency_hz" => a.set.push(format!("field.frequency_hz={v}")),
-                path => a.set.push(format!("{path}={v}")),
-            }
+            a.assign(name, v).expect("axis names are checked on load");
         }
         a
     }

@@ -1,0 +1,158 @@
+//! What the optimizer asks of a design point: an objective to maximize and constraint margins
+//! that are ≥ 0 when satisfied, and the swimmer problem that answers with simulations.
+use crate::cli::{DesignArgs, Model};
+use crate::design::Bound;
+use crate::sim::{RunOptions, SimStatus};
+use crate::study::reverse::reverse;
+use crate::study::stability::stability;
+use anyhow::Result;
+use serde::{Deserialize, Serialize};
+
+/// One evaluation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Outcome {
+    /// Value to maximize (blpc for a swimmer).
+    pub objective: f64,
+    /// Margins, one per [`Evaluator::constraint_names`]; ≥ 0 when satisfied.
+    pub constraints: Vec<f64>,
+    /// All margins ≥ 0 and, for a swimmer, a steady run.
+    pub feasible: bool,
+    /// Status of the run behind the numbers (free text for other problems).
+    pub status: String,
+}
+
+/// A problem the optimizer can evaluate at a point in physical units.
+pub trait Evaluator: Send + Sync {
+    /// Names of the constraint margins, in the order of [`Outcome::constraints`].
+    fn constraint_names(&self) -> Vec<String>;
+    /// Evaluates the point `x` (one value per variable, within the bounds).
+    fn evaluate(&self, x: &[f64]) -> Result<Outcome>;
+}
+
+/// Stability constraint: tilted starts about `axes` by `angles_deg` must settle within
+/// `tolerance` of the untilted blpc (the margin of [`crate::study::stability`]).
+#[derive(Debug, Clone, Serialize)]
+pub struct StabilitySpec {
+    pub axes: Vec<char>,
+    pub angles_deg: Vec<f64>,
+    pub tolerance: f64,
+}
+
+/// The swimmer design problem: maximize blpc of `base` with the variables set, subject to no
+/// self-contact, a steady stroke that follows the field and propels, and optionally stability
+/// against tilt and on-the-fly reversal.
+#[derive(Debug, Clone)]
+pub struct SwimmerProblem {
+    pub base: DesignArgs,
+    pub variables: Vec<Bound>,
+    pub model: Model,
+    pub cycles: usize,
+    pub stability: Option<StabilitySpec>,
+    /// Smallest accepted reversal completeness (−blpc after / blpc before), if asked for.
+    pub bidirectional: Option<f64>,
+}
+
+/// Bound on |margin|: far from its boundary a margin carries no information, and capping it
+/// keeps the local models of nearby points comparable.
+const MARGIN_CAP: f64 = 10.0;
+
+fn capped(m: f64) -> f64 {
+    if m.is_nan() {
+        -1.0
+    } else {
+        m.clamp(-MARGIN_CAP, MARGIN_CAP)
+    }
+}
+
+impl SwimmerProblem {
+    /// The design arguments of point `x`.
+    pub fn args_at(&self, x: &[f64]) -> DesignArgs {
+        let mut a = self.base.clone();
+        for (v, &xi) in self.variables.iter().zip(x) {
+            a.assign(&v.name, xi)
+                .expect("variable names are checked when the problem is built");
+        }
+        a
+    }
+
+    /// "l0_over_l=0.55, aspect_ratio=1" for point `x`.
+    pub fn describe(&self, x: &[f64]) -> String {
+        self.variables
+            .iter()
+            .zip(x)
+            .map(|(v, xi)| format!("{}={:.4}", v.name, xi))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+impl Evaluator for SwimmerProblem {
+    fn constraint_names(&self) -> Vec<String> {
+        let mut n: Vec<String> = ["clearance", "steady", "follows_field", "propels"]
+            .map(String::from)
+            .to_vec();
+        if self.stability.is_some() {
+            n.push("stability".into());
+        }
+        if self.bidirectional.is_some() {
+            n.push("bidirectional".into());
+        }
+        n
+    }
+
+    /// Margins: clearance = min distance of non-adjacent parts / h − 1; steady = 1 − (change of
+    /// the last cycle)/(steady tolerance); follows_field = 1 − phase lag / allowed lag; propels
+    /// = |blpc| / floppy threshold − 1; stability and bidirectional as in their studies.
+    fn evaluate(&self, x: &[f64]) -> Result<Outcome> {
+        let (design, sim) = self.args_at(x).load_as(self.model)?;
+        let th = sim.thresholds();
+        let run = RunOptions {
+            cycles: self.cycles,
+            ..Default::default()
+        };
+        let out = sim.simulate(&design, &run)?;
+        let m = &out.metrics;
+        let c = &m.per_cycle_blpc;
+        let steady = match c.len() {
+            0 | 1 => -1.0,
+            n => {
+                let allowed = th.steady_abs.max(th.steady_rel * c[n - 1].abs());
+                1.0 - (c[n - 1] - c[n - 2]).abs() / allowed
+            }
+        };
+        let mut constraints = vec![
+            capped(m.min_clearance_over_h),
+            capped(steady),
+            capped(1.0 - m.phase_lag_deg / th.floppy_max_lag_deg),
+            capped(m.blpc.abs() / th.floppy_blpc - 1.0),
+        ];
+        if let Some(s) = &self.stability {
+            let st = stability(
+                sim.as_ref(),
+                &design,
+                &s.axes,
+                &s.angles_deg,
+                self.cycles,
+                s.tolerance,
+            )?;
+            constraints.push(capped(st.margin));
+        }
+        if let Some(min) = self.bidirectional {
+            let at = self.cycles.max(2);
+            let r = reverse(sim.as_ref(), &design, at, 2 * at, th.floppy_blpc)?;
+            constraints.push(capped(r.completeness - min));
+        }
+        let stopped = matches!(out.status, SimStatus::Diverged);
+        let objective = if m.blpc.is_finite() && !stopped {
+            m.blpc
+        } else {
+            0.0
+        };
+        Ok(Outcome {
+            objective,
+            feasible: out.status == SimStatus::Steady && constraints.iter().all(|&g| g >= 0.0),
+            constraints,
+            status: out.status.as_str().to_string(),
+        })
+    }
+}

@@ -1,0 +1,236 @@
+//! The optimizer on problems with known answers, and its checkpoints.
+use magswim::optimize::checkpoint::FileCheckpoint;
+use magswim::optimize::problem::{Evaluator, Outcome};
+use magswim::optimize::search;
+use magswim::optimize::solver::{Objective, Settings, TrustRegion};
+
+/// Maximize −(x − 0.8)² − (y − 0.7)² subject to x + y ≤ 1 on [0, 1]²: the optimum is the
+/// projection of (0.8, 0.7) onto the line, (0.55, 0.45), with objective −0.125.
+struct Toy;
+
+impl Evaluator for Toy {
+    fn constraint_names(&self) -> Vec<String> {
+        vec!["sum".into()]
+    }
+    fn evaluate(&self, x: &[f64]) -> anyhow::Result<Outcome> {
+        let c = 1.0 - x[0] - x[1];
+        Ok(Outcome {
+            objective: -(x[0] - 0.8).powi(2) - (x[1] - 0.7).powi(2),
+            constraints: vec![c],
+            feasible: c >= 0.0,
+            status: String::new(),
+        })
+    }
+}
+
+fn settings(budget: usize) -> Settings {
+    Settings {
+        lower: vec![0.0, 0.0],
+        upper: vec![1.0, 1.0],
+        budget,
+        ..Default::default()
+    }
+}
+
+fn objective() -> Objective {
+    Objective {
+        evaluator: Box::new(Toy),
+        on_evaluated: None,
+    }
+}
+
+fn best(s: &TrustRegion) -> (Vec<f64>, f64) {
+    let r = s.top_feasible(1, 0.0)[0];
+    (r.x.clone(), r.outcome.objective)
+}
+
+/// From a spread of starts the optimizer finds the constrained optimum within 1e-3 in x and
+/// 1e-4 in the objective.
+#[test]
+fn finds_the_known_constrained_optimum() {
+    let starts = vec![vec![0.1, 0.1], vec![0.5, 0.9], vec![0.9, 0.2]];
+    let tr = TrustRegion::new(settings(200), &starts).unwrap();
+    let done = search(objective(), tr, None, None, false).unwrap();
+    let (x, f) = best(&done.solver);
+    assert!(
+        (x[0] - 0.55).abs() < 1e-3 && (x[1] - 0.45).abs() < 1e-3,
+        "{x:?}"
+    );
+    assert!((f + 0.125).abs() < 1e-4, "{f}");
+    assert!(
+        done.termination.contains("converged"),
+        "{}",
+        done.termination
+    );
+}
+
+/// A single infeasible start (x + y = 1.9) is driven to the feasible optimum.
+#[test]
+fn infeasible_start_becomes_feasible() {
+    let tr = TrustRegion::new(settings(200), &[vec![0.95, 0.95]]).unwrap();
+    let done = search(objective(), tr, None, None, false).unwrap();
+    assert!(!done.solver.records[0].outcome.feasible);
+    let (x, f) = best(&done.solver);
+    assert!(x[0] + x[1] <= 1.0 && (f + 0.125).abs() < 1e-3, "{x:?} {f}");
+}
+
+/// A search stopped early (budget of 12) and resumed from its checkpoint with the full budget
+/// ends with exactly the evaluations and answer of an uninterrupted search.
+#[test]
+fn resumed_search_reaches_the_same_answer() {
+    let starts = vec![vec![0.2, 0.3], vec![0.9, 0.1]];
+    let straight = search(
+        objective(),
+        TrustRegion::new(settings(200), &starts).unwrap(),
+        None,
+        None,
+        false,
+    )
+    .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let ck = |budget| FileCheckpoint {
+        dir: dir.path().to_path_buf(),
+        variables: vec!["x".into(), "y".into()],
+        constraints: vec!["sum".into()],
+        budget,
+    };
+    let first = search(
+        objective(),
+        TrustRegion::new(settings(12), &starts).unwrap(),
+        Some(ck(12)),
+        None,
+        false,
+    )
+    .unwrap();
+    assert!(
+        first.termination.contains("budget"),
+        "{}",
+        first.termination
+    );
+    assert!(first.solver.records.len() < straight.solver.records.len());
+    assert!(dir.path().join("evaluations.csv").exists());
+    // The fresh solver given here is replaced by the checkpoint's.
+    let resumed = search(
+        objective(),
+        TrustRegion::new(settings(200), &[vec![0.0, 0.0]]).unwrap(),
+        Some(ck(200)),
+        None,
+        false,
+    )
+    .unwrap();
+    assert_eq!(resumed.solver.records.len(), straight.solver.records.len());
+    assert_eq!(best(&resumed.solver), best(&straight.solver));
+    assert_eq!(resumed.iterations, straight.iterations);
+}
+
+fn magswim(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_magswim"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("magswim runs")
+}
+
+fn summary(dir: &std::path::Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+/// A small search on the carangiform (no stability constraint, to stay quick).
+const SMALL: [&str; 10] = [
+    "optimize",
+    "--budget",
+    "70",
+    "--starts",
+    "4",
+    "--searches",
+    "1",
+    "--stability-axes",
+    "none",
+    "--json",
+];
+
+/// `magswim optimize` improves on the design it starts from; its exported design reloads to
+/// the same blpc; a run killed part-way and resumed ends with the same answer and evaluation
+/// count as one never interrupted.
+#[test]
+fn optimize_command_improves_exports_and_resumes_after_a_kill() {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = dir.path().join("whole");
+    let mut args = SMALL.to_vec();
+    let w = whole.to_str().unwrap();
+    args.extend(["--out", w]);
+    let o = magswim(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(&whole);
+    let best = s["best"]["blpc"].as_f64().unwrap();
+    // The carangiform as designed (L0/L 0.55, L/W 1, 20 mT) swims at 0.0139 blpc.
+    assert!(best > 1.5 * 0.0139, "best {best}");
+    assert!(s["evaluations"].as_u64().unwrap() <= 70);
+    let export = whole.join("best/design.toml");
+    let o = magswim(&["simulate", export.to_str().unwrap(), "--json"]);
+    let again: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!((again["blpc"].as_f64().unwrap() - best).abs() < 1e-9 * best.abs());
+
+    let cut = dir.path().join("cut");
+    let c = cut.to_str().unwrap();
+    let mut args = SMALL.to_vec();
+    args.extend(["--out", c]);
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_magswim"))
+        .args(&args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let iterations = || {
+        std::fs::read_to_string(cut.join("iterations.csv"))
+            .map_or(0, |t| t.lines().count().saturating_sub(1))
+    };
+    let start = std::time::Instant::now();
+    while iterations() < 2 && start.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        !cut.join("summary.json").exists(),
+        "the kill landed after the search finished"
+    );
+    let refused = magswim(&args);
+    assert_eq!(
+        refused.status.code(),
+        Some(2),
+        "an existing search needs --resume"
+    );
+    args.push("--resume");
+    let o = magswim(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r = summary(&cut);
+    assert_eq!(r["best"], s["best"]);
+    assert_eq!(r["evaluations"], s["evaluations"]);
+}
+
+/// Bad requests exit with code 2 and name the offending flag, before anything runs.
+#[test]
+fn optimize_rejects_bad_requests() {
+    for (args, field) in [
+        (vec!["--vary", "thickness=1:2"], "--vary"),
+        (vec!["--vary", "l0_over_l=0.5:0.2"], "--vary l0_over_l"),
+        (vec!["--vary", "l0_over_l=0.1:1.5"], "--vary l0_over_l"),
+        (
+            vec!["--vary", "field_mt=2:40"],
+            "--vary field_mt upper bound",
+        ),
+        (vec!["--budget", "0"], "--budget"),
+        (vec!["--stability-axes", "w"], "--stability-axes"),
+        (vec!["--bidirectional=-1"], "--bidirectional"),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let mut a = vec!["optimize", "--out", dir.path().to_str().unwrap()];
+        a.extend(args.iter().copied());
+        let o = magswim(&a);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(field), "{args:?}: {err}");
+        assert!(!dir.path().join("problem.json").exists());
+    }
+}
