@@ -2,7 +2,7 @@
 //! on the surrogate, optionally verified on the full model, and exported as a lab specification.
 use super::export::{VerifyModel, write_spec};
 use super::{DesignArgs, Model, design_label};
-use crate::design::{Bound, DesignError};
+use crate::design::{Bound, DesignError, check_count};
 use crate::io::atomic::write_atomic;
 use crate::optimize::checkpoint::FileCheckpoint;
 use crate::optimize::problem::{Evaluator, StabilitySpec, SwimmerProblem};
@@ -78,10 +78,10 @@ pub struct OptimizeArgs {
     #[arg(long, value_name = "MIN")]
     pub bidirectional: Option<f64>,
     /// Points of the global start (a Halton sequence over the bounds), besides the design.
-    #[arg(long, default_value_t = 12)]
+    #[arg(long, default_value_t = 40)]
     pub starts: usize,
-    /// Local searches, from the best distinct starts.
-    #[arg(long, default_value_t = 2)]
+    /// Most local searches, from the best distinct starts in turn, while the budget lasts.
+    #[arg(long, default_value_t = 8)]
     pub searches: usize,
     /// Cycles per evaluation.
     #[arg(long, default_value_t = 5)]
@@ -135,18 +135,6 @@ fn halton(vars: &[Bound], count: usize) -> Vec<Vec<f64>> {
                 .collect()
         })
         .collect()
-}
-
-fn check_count(field: &str, v: usize, lo: usize, hi: usize) -> Result<(), DesignError> {
-    if (lo..=hi).contains(&v) {
-        Ok(())
-    } else {
-        Err(DesignError::range(
-            field,
-            v as f64,
-            format!("integer in [{lo}, {hi}]"),
-        ))
-    }
 }
 
 /// Base arguments, variables and coil limit, all checked.
