@@ -1,4 +1,5 @@
-//! The optimizer on problems with known answers, and its checkpoints.
+//! The optimizer on problems with known answers, its checkpoints, and `magswim optimize`.
+mod common;
 use magswim::optimize::checkpoint::FileCheckpoint;
 use magswim::optimize::problem::{Evaluator, Outcome};
 use magswim::optimize::search;
@@ -233,4 +234,69 @@ fn optimize_rejects_bad_requests() {
         assert!(err.contains(field), "{args:?}: {err}");
         assert!(!dir.path().join("problem.json").exists());
     }
+}
+
+/// Bounds and the coil limit can come from the design file's [optimize] table; a magnetization
+/// direction can be a decision variable; the bi-directional constraint is honoured. At Fn = 5
+/// the carangiform reverses completely (completeness 1), so its optimum stays feasible with it
+/// (in the design's own corn syrup, Fn = 35, the flip folds it into self-contact instead).
+#[test]
+fn design_file_search_space_direction_variable_and_bidirectional_constraint() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = std::fs::read_to_string(common::repo("designs/carangiform.toml")).unwrap();
+    text.push_str(
+        "\n[optimize]\ncoil_max_mt = 25.0\n[[optimize.vary]]\nname = \"l0_over_l\"\nlower = 0.5\nupper = 0.7\n",
+    );
+    let design = dir.path().join("design.toml");
+    std::fs::write(&design, text).unwrap();
+    let out = dir.path().join("out");
+    let o = magswim(&[
+        "optimize",
+        design.to_str().unwrap(),
+        "--fn",
+        "5",
+        "--vary",
+        "direction_deg.1.xz=-30:30",
+        "--budget",
+        "40",
+        "--starts",
+        "4",
+        "--searches",
+        "1",
+        "--stability-axes",
+        "none",
+        "--bidirectional",
+        "0.9",
+        "--cycles",
+        "4",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(&out);
+    let names: Vec<&str> = s["variables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["l0_over_l", "direction_deg.1.xz"]);
+    let x = &s["best"]["x"];
+    let l0 = x["l0_over_l"].as_f64().unwrap();
+    let angle = x["direction_deg.1.xz"].as_f64().unwrap();
+    assert!(
+        (0.5..=0.7).contains(&l0) && (-30.0..=30.0).contains(&angle),
+        "{x}"
+    );
+    let m = s["best"]["margins"]["bidirectional"].as_f64().unwrap();
+    assert!(m >= 0.0, "bidirectional margin {m}");
+    // The exported head magnetization points at the optimal angle in the x–z plane.
+    let exported = std::fs::read_to_string(out.join("best/design.toml")).unwrap();
+    let d: toml::Table = exported.parse().unwrap();
+    let dir1 = d["magnetization"]["segments"][1]["direction"]
+        .as_array()
+        .unwrap();
+    let (dx, dz) = (dir1[0].as_float().unwrap(), dir1[2].as_float().unwrap());
+    assert!((dz.atan2(dx).to_degrees() - angle).abs() < 1e-9);
 }

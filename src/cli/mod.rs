@@ -281,3 +281,44 @@ pub fn design_label(path: &Path) -> String {
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// direction_deg.K.PLANE gives the unit vector at the angle from the plane's first axis
+    /// towards its second; malformed names are refused with the field named.
+    #[test]
+    fn segment_direction_parameter() {
+        let set = segment_direction("direction_deg.1.zy", 90.0, "f").unwrap();
+        assert!(
+            set.starts_with("magnetization.segments.1.direction=["),
+            "{set}"
+        );
+        let v: Vec<f64> = set
+            .trim_end_matches(']')
+            .split('[')
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .map(|c| c.trim().parse().unwrap())
+            .collect();
+        assert!(
+            v[0] == 0.0 && (v[1] - 1.0).abs() < 1e-15 && v[2].abs() < 1e-15,
+            "{v:?}"
+        );
+        for bad in [
+            "direction_deg.x.xz",
+            "direction_deg.1.xx",
+            "direction_deg.1.xq",
+            "direction_deg.1",
+        ] {
+            let e = DesignArgs::check_parameter(bad, "--vary")
+                .unwrap_err()
+                .to_string();
+            assert!(e.starts_with("--vary"), "{bad}: {e}");
+        }
+        assert!(DesignArgs::check_parameter("thickness", "axes[0]").is_err());
+        assert!(DesignArgs::check_parameter("geometry.thickness_mm", "axes[0]").is_ok());
+    }
+}

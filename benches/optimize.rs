@@ -1,0 +1,89 @@
+//! The optimizer's costs: one clarabel trust-region step (3 variables, 6 margins), one swimmer
+//! evaluation (carangiform, 5 cycles, plus the 4 tilted runs of the pitch/yaw stability
+//! constraint), and a whole small search on 2 threads.
+//!
+//! Run: `cargo bench --bench optimize`.
+use criterion::{Criterion, criterion_group, criterion_main};
+use magswim::cli::{DesignArgs, Model};
+use magswim::design::Bound;
+use magswim::optimize::problem::{Evaluator, StabilitySpec, SwimmerProblem};
+use magswim::optimize::qp::{LocalModel, trust_step};
+use magswim::optimize::search;
+use magswim::optimize::solver::{Objective, Settings, TrustRegion};
+use std::path::PathBuf;
+
+fn problem() -> SwimmerProblem {
+    let bound = |name: &str, lower, upper| Bound {
+        name: name.into(),
+        lower,
+        upper,
+    };
+    SwimmerProblem {
+        base: DesignArgs {
+            design: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("designs/carangiform.toml"),
+            model: Model::Surrogate,
+            mn: None,
+            fn_: None,
+            l0_over_l: None,
+            aspect_ratio: None,
+            set: vec![],
+            json: false,
+        },
+        variables: vec![
+            bound("l0_over_l", 0.1, 1.0),
+            bound("aspect_ratio", 1.0, 8.0),
+            bound("field_mt", 2.0, 20.0),
+        ],
+        model: Model::Surrogate,
+        cycles: 5,
+        stability: Some(StabilitySpec {
+            axes: vec!['y', 'z'],
+            angles_deg: vec![45.0, 90.0],
+            tolerance: 0.1,
+        }),
+        bidirectional: None,
+    }
+}
+
+fn optimize(c: &mut Criterion) {
+    let model = LocalModel {
+        gradient: vec![-1.0, 0.3, -0.5],
+        curvature: vec![2.0, 0.0, 1.0],
+        constraints: vec![0.5, -0.2, 1.0, 2.0, 0.1, 3.0],
+        jacobian: (0..6).map(|j| vec![0.1 * j as f64, -0.2, 0.3]).collect(),
+    };
+    c.bench_function("trust_step_3_variables_6_margins", |b| {
+        b.iter(|| trust_step(&model, &[-0.2; 3], &[0.2; 3], 10.0).unwrap())
+    });
+    let p = problem();
+    let mut g = c.benchmark_group("optimize");
+    g.sample_size(10);
+    g.bench_function("evaluation_carangiform_with_stability", |b| {
+        b.iter(|| p.evaluate(&[0.55, 1.0, 20.0]).unwrap())
+    });
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    g.bench_function("search_budget_50_two_threads", |b| {
+        b.iter(|| {
+            let settings = Settings {
+                lower: vec![0.1, 1.0, 2.0],
+                upper: vec![1.0, 8.0, 20.0],
+                budget: 50,
+                ..Default::default()
+            };
+            let tr =
+                TrustRegion::new(settings, &[vec![0.55, 1.0, 20.0], vec![0.3, 4.0, 10.0]]).unwrap();
+            let objective = Objective {
+                evaluator: Box::new(problem()),
+                on_evaluated: None,
+            };
+            pool.install(|| search(objective, tr, None, None, false).unwrap())
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, optimize);
+criterion_main!(benches);
