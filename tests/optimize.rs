@@ -151,8 +151,8 @@ const SMALL: [&str; 10] = [
 ];
 
 /// `magswim optimize` improves on the design it starts from; its exported design reloads to
-/// the same blpc; a run killed part-way and resumed ends with the same answer and evaluation
-/// count as one never interrupted.
+/// the same blpc; a run killed part-way (SIGKILL, or SIGTERM for a graceful stop) and resumed
+/// ends with the same answer and evaluation count as one never interrupted.
 #[test]
 fn optimize_command_improves_exports_and_resumes_after_a_kill() {
     let dir = tempfile::tempdir().unwrap();
@@ -208,6 +208,43 @@ fn optimize_command_improves_exports_and_resumes_after_a_kill() {
     let r = summary(&cut);
     assert_eq!(r["best"], s["best"]);
     assert_eq!(r["evaluations"], s["evaluations"]);
+
+    // SIGTERM (as Slurm sends before a time limit) stops after the current iteration, says so,
+    // exits non-zero, and leaves a checkpoint that resumes to the same answer.
+    let term = dir.path().join("term");
+    let t = term.to_str().unwrap();
+    let mut args = SMALL.to_vec();
+    args.extend(["--out", t]);
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_magswim"))
+        .args(&args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let rows = || {
+        std::fs::read_to_string(term.join("iterations.csv"))
+            .map_or(0, |t| t.lines().count().saturating_sub(1))
+    };
+    let start = std::time::Instant::now();
+    while rows() < 2 && start.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    std::process::Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("interrupted after"),
+        "{err}"
+    );
+    assert!(!term.join("summary.json").exists());
+    args.push("--resume");
+    let o = magswim(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(summary(&term)["best"], s["best"]);
 }
 
 /// Bad requests exit with code 2 and name the offending flag, before anything runs.
@@ -222,6 +259,7 @@ fn optimize_rejects_bad_requests() {
             "--vary field_mt upper bound",
         ),
         (vec!["--budget", "0"], "--budget"),
+        (vec!["--budget", "20"], "--budget"),
         (vec!["--stability-axes", "w"], "--stability-axes"),
         (vec!["--bidirectional=-1"], "--bidirectional"),
     ] {

@@ -8,6 +8,7 @@ use crate::optimize::checkpoint::FileCheckpoint;
 use crate::optimize::problem::{Evaluator, StabilitySpec, SwimmerProblem};
 use crate::optimize::search;
 use crate::optimize::solver::{Objective, OptState, Record, Settings, TrustRegion};
+use crate::plot::write_parity;
 use crate::study::verify::{VerifyRow, verify};
 use crate::sweep::run::read_rows;
 use anyhow::{Context, Result, bail};
@@ -280,6 +281,18 @@ fn problem(args: &OptimizeArgs) -> Result<(SwimmerProblem, f64)> {
             tolerance: args.stability_tolerance,
         })
     };
+    let least = args.starts + 1 + 2 * vars.len() + 1;
+    if args.budget < least {
+        bail!(DesignError::range(
+            "--budget",
+            args.budget as f64,
+            format!(
+                "at least {least}: the global start ({} points) and one iteration ({})",
+                args.starts + 1,
+                2 * vars.len() + 1
+            )
+        ));
+    }
     let p = SwimmerProblem {
         base,
         variables: vars,
@@ -504,7 +517,9 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
         "global_start_evaluations": count(crate::optimize::solver::Phase::Start),
         "iterations": done.iterations,
         "termination": done.termination,
-        "wall_s": wall,
+        "search_s": s.elapsed_s,
+        "wall_s_this_run": wall,
+        "resumed": args.resume,
         "feasible_evaluations": s.records.iter().filter(|r| r.outcome.feasible).count(),
         "magswim_version": env!("CARGO_PKG_VERSION"),
         "command": std::env::args().collect::<Vec<_>>().join(" "),
@@ -540,6 +555,15 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
             i
         };
         let held = order(|r| r.surrogate_blpc) == order(|r| r.full_blpc);
+        let pairs: Vec<(f64, f64)> = rows
+            .iter()
+            .map(|r| (r.surrogate_blpc, r.full_blpc))
+            .collect();
+        write_parity(
+            &pairs,
+            &format!("{label}: optimizer's best candidates"),
+            &out.join("parity"),
+        )?;
         summary["verification"] =
             json!({"rows": rows, "agreement": agreement, "ranking_held": held});
         verification = Some((rows, held));
@@ -616,11 +640,16 @@ fn report(
     )?;
     writeln!(
         md,
-        "{} evaluations ({} in the global start), {} iterations, {:.0} s; {}.\n",
+        "{} evaluations ({} in the global start), {} iterations, {:.0} s of search{}; {}.\n",
         summary["evaluations"],
         summary["global_start_evaluations"],
         summary["iterations"],
-        summary["wall_s"].as_f64().unwrap_or(f64::NAN),
+        summary["search_s"].as_f64().unwrap_or(f64::NAN),
+        if summary["resumed"].as_bool() == Some(true) {
+            " over resumed runs"
+        } else {
+            ""
+        },
         summary["termination"].as_str().unwrap_or("")
     )?;
     let b = &summary["baseline"];
@@ -685,8 +714,13 @@ fn report(
     }
     writeln!(
         md,
-        "\nThe best design is exported in {} (design.toml, outline.svg/.dxf in mm, spec.json, spec.md).",
-        summary["export"].as_str().unwrap_or("best/")
+        "\nThe best design is exported in {} (design.toml, outline.svg/.dxf in mm, spec.json, spec.md).{}",
+        summary["export"].as_str().unwrap_or("best/"),
+        if verification.is_some() {
+            " The parity plot of the verification is parity.png/.svg."
+        } else {
+            ""
+        }
     )?;
     Ok(md)
 }

@@ -74,9 +74,9 @@ pub fn trust_step(
     }
     // dᵢ ≤ upperᵢ and −dᵢ ≤ −lowerᵢ
     for i in 0..n {
-        push(2 * m + i, i, 1.0);
+        push(2 * m + 2 * i, i, 1.0);
         b.push(upper[i]);
-        push(2 * m + n + i, i, -1.0);
+        push(2 * m + 2 * i + 1, i, -1.0);
         b.push(-lower[i]);
     }
     let a = CscMatrix::new_from_triplets(2 * m + 2 * n, n + m, rows, cols, vals);
@@ -125,6 +125,23 @@ mod tests {
             (d[0] - 0.5).abs() < 1e-7 && (d[1] - 0.5).abs() < 1e-7,
             "{d:?}"
         );
+    }
+
+    /// An asymmetric box (a centre near its bounds) is honoured bound by bound: the gradient
+    /// pushes every component up, and each stops at its own upper bound.
+    #[test]
+    fn asymmetric_box() {
+        let model = LocalModel {
+            gradient: vec![-1.0, -2.0, -3.0],
+            curvature: vec![0.0; 3],
+            constraints: vec![],
+            jacobian: vec![],
+        };
+        let (lower, upper) = ([-0.3, -0.2, -0.1], [0.05, 0.2, 0.01]);
+        let d = trust_step(&model, &lower, &upper, 10.0).unwrap();
+        for i in 0..3 {
+            assert!((d[i] - upper[i]).abs() < 1e-7, "{d:?}");
+        }
     }
 
     /// A linear model with a box: the step goes to the corner the gradient points to; an

@@ -127,6 +127,8 @@ pub struct TrustRegion {
     /// Objective scale of the merit: the largest |objective| of the global start.
     scale: f64,
     searches_begun: usize,
+    /// Seconds spent in the global start and the iterations, summed over resumed runs.
+    pub elapsed_s: f64,
 }
 
 /// How far inside its linearized constraints a step aims.
@@ -179,6 +181,7 @@ impl TrustRegion {
             center: None,
             scale: 1.0,
             searches_begun: 0,
+            elapsed_s: 0.0,
         })
     }
 
@@ -291,19 +294,14 @@ impl TrustRegion {
             jacobian,
         }
     }
-}
-
-impl Solver<Objective, OptState> for TrustRegion {
-    fn name(&self) -> &str {
-        "magswim trust-region SQP"
-    }
-
-    /// The global start: evaluates every start, then queues the best distinct ones.
-    fn init(
+    /// The global start, the first iteration (so that it is checkpointed like the others):
+    /// evaluates every start, then queues the best distinct ones.
+    fn global_start(
         &mut self,
         problem: &mut Problem<Objective>,
         state: OptState,
     ) -> Result<(OptState, Option<KV>), Error> {
+        let t0 = std::time::Instant::now();
         let starts = self.starts.clone();
         let idx = self.evaluate(problem, &starts, Phase::Start, 0)?;
         self.scale = idx
@@ -329,13 +327,37 @@ impl Solver<Objective, OptState> for TrustRegion {
         let best = picked[0];
         picked.reverse();
         self.queue = picked;
+        let best_feasible = self.best_feasible_objective();
+        self.history.push(IterationRecord {
+            iteration: state.get_iter() + 1,
+            search: 0,
+            center: best,
+            radius: self.radius,
+            step: "global start".into(),
+            ratio: f64::NAN,
+            best_feasible_objective: best_feasible,
+            evaluations: self.records.len(),
+        });
         let state = state
             .param(self.records[best].x.clone())
             .cost(self.merit(best));
+        self.elapsed_s += t0.elapsed().as_secs_f64();
         Ok((
             state,
-            Some(kv!("evaluations" => self.records.len() as u64; "scale" => self.scale;)),
+            Some(kv!(
+                "radius" => self.radius;
+                "step" => "global start";
+                "evaluations" => self.records.len() as u64;
+                "best_feasible" => best_feasible.unwrap_or(f64::NAN);
+                "search" => 0u64;
+            )),
         ))
+    }
+}
+
+impl Solver<Objective, OptState> for TrustRegion {
+    fn name(&self) -> &str {
+        "magswim trust-region SQP"
     }
 
     fn next_iter(
@@ -343,6 +365,10 @@ impl Solver<Objective, OptState> for TrustRegion {
         problem: &mut Problem<Objective>,
         state: OptState,
     ) -> Result<(OptState, Option<KV>), Error> {
+        if self.records.is_empty() {
+            return self.global_start(problem, state);
+        }
+        let t0 = std::time::Instant::now();
         let iteration = state.get_iter() + 1;
         let c = match self.center {
             Some(c) => c,
@@ -438,6 +464,7 @@ impl Solver<Objective, OptState> for TrustRegion {
         let state = state
             .param(self.records[now].x.clone())
             .cost(self.merit(now));
+        self.elapsed_s += t0.elapsed().as_secs_f64();
         Ok((
             state,
             Some(kv!(
@@ -451,7 +478,7 @@ impl Solver<Objective, OptState> for TrustRegion {
     }
 
     /// Stops when the next iteration could overrun the budget, or when every queued local
-    /// search has converged.
+    /// search has converged (the global start always runs).
     fn terminate(&mut self, _state: &OptState) -> TerminationStatus {
         let n = self.settings.lower.len();
         if self.records.len() + 2 * n + 1 > self.settings.budget {
@@ -459,7 +486,7 @@ impl Solver<Objective, OptState> for TrustRegion {
                 "evaluation budget spent".into(),
             ));
         }
-        if self.center.is_none() && self.queue.is_empty() {
+        if !self.records.is_empty() && self.center.is_none() && self.queue.is_empty() {
             return TerminationStatus::Terminated(TerminationReason::SolverConverged);
         }
         TerminationStatus::NotTerminated
