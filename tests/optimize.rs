@@ -136,6 +136,27 @@ fn summary(dir: &std::path::Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap()
 }
 
+/// Starts `magswim ARGS` and returns once `out`/iterations.csv holds `n` iterations (or after
+/// a minute).
+fn spawn_until_iterations(args: &[&str], out: &std::path::Path, n: usize) -> std::process::Child {
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_magswim"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let rows = || {
+        std::fs::read_to_string(out.join("iterations.csv"))
+            .map_or(0, |t| t.lines().count().saturating_sub(1))
+    };
+    let start = std::time::Instant::now();
+    while rows() < n && start.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    child
+}
+
 /// A small search on the carangiform (no stability constraint, to stay quick).
 const SMALL: [&str; 10] = [
     "optimize",
@@ -176,20 +197,7 @@ fn optimize_command_improves_exports_and_resumes_after_a_kill() {
     let c = cut.to_str().unwrap();
     let mut args = SMALL.to_vec();
     args.extend(["--out", c]);
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_magswim"))
-        .args(&args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let iterations = || {
-        std::fs::read_to_string(cut.join("iterations.csv"))
-            .map_or(0, |t| t.lines().count().saturating_sub(1))
-    };
-    let start = std::time::Instant::now();
-    while iterations() < 2 && start.elapsed().as_secs() < 60 {
-        std::thread::sleep(std::time::Duration::from_millis(1));
-    }
+    let mut child = spawn_until_iterations(&args, &cut, 2);
     child.kill().unwrap();
     child.wait().unwrap();
     assert!(
@@ -215,21 +223,7 @@ fn optimize_command_improves_exports_and_resumes_after_a_kill() {
     let t = term.to_str().unwrap();
     let mut args = SMALL.to_vec();
     args.extend(["--out", t]);
-    let child = std::process::Command::new(env!("CARGO_BIN_EXE_magswim"))
-        .args(&args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let rows = || {
-        std::fs::read_to_string(term.join("iterations.csv"))
-            .map_or(0, |t| t.lines().count().saturating_sub(1))
-    };
-    let start = std::time::Instant::now();
-    while rows() < 2 && start.elapsed().as_secs() < 60 {
-        std::thread::sleep(std::time::Duration::from_millis(1));
-    }
+    let child = spawn_until_iterations(&args, &term, 2);
     std::process::Command::new("kill")
         .args(["-TERM", &child.id().to_string()])
         .status()
