@@ -114,6 +114,34 @@ fn parse_vary(text: &str) -> Result<Bound, DesignError> {
     })
 }
 
+/// The value of parameter `name` (as for [`DesignArgs::assign`]) in `design`, where it has one.
+fn design_value(design: &crate::design::Design, name: &str) -> Option<f64> {
+    let nd = design.nondim();
+    match name {
+        "mn" => Some(nd.mn),
+        "fn" => Some(nd.fn_),
+        "l0_over_l" => Some(nd.l0_over_l),
+        "aspect_ratio" => Some(nd.aspect_ratio),
+        "field_mt" => Some(design.field.amplitude_mt),
+        "frequency_hz" => Some(design.field.frequency_hz),
+        n if n.starts_with("direction_deg.") => {
+            let mut parts = n.split('.').skip(1);
+            let k: usize = parts.next()?.parse().ok()?;
+            let axes: Vec<usize> = parts
+                .next()?
+                .chars()
+                .map(|c| "xyz".find(c))
+                .collect::<Option<_>>()?;
+            let crate::design::Magnetization::Segments { segments } = &design.magnetization else {
+                return None;
+            };
+            let d = segments.get(k)?.direction?;
+            Some(d[axes[1]].atan2(d[axes[0]]).to_degrees())
+        }
+        _ => None,
+    }
+}
+
 /// Radical inverse of `i` in base `b` (the Halton sequence's coordinate).
 fn radical_inverse(mut i: usize, b: usize) -> f64 {
     let (mut f, mut r) = (1.0, 0.0);
@@ -443,21 +471,12 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
         serde_json::to_string_pretty(&described)?.as_bytes(),
     )?;
 
+    let (design, _) = problem.base.load()?;
     let mut starts = vec![
         problem
             .variables
             .iter()
-            .map(|v| {
-                let (d, _) = problem.args_at(&[]).load().expect("checked");
-                let nd = d.nondim();
-                match v.name.as_str() {
-                    "l0_over_l" => nd.l0_over_l,
-                    "aspect_ratio" => nd.aspect_ratio,
-                    "field_mt" => d.field.amplitude_mt,
-                    "frequency_hz" => d.field.frequency_hz,
-                    _ => 0.5 * (v.lower + v.upper),
-                }
-            })
+            .map(|v| design_value(&design, &v.name).unwrap_or(0.5 * (v.lower + v.upper)))
             .collect::<Vec<f64>>(),
     ];
     starts.extend(halton(&problem.variables, args.starts));
@@ -728,6 +747,21 @@ fn report(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A design's own values start the search: the carangiform's L0/L, field and head direction
+    /// (along x: 0° in the xz plane, 90° measured from z in the zx plane).
+    #[test]
+    fn design_values() {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/carangiform.toml");
+        let d = crate::io::design_file::load_design(&path, &[]).unwrap();
+        assert!((design_value(&d, "l0_over_l").unwrap() - 0.55).abs() < 1e-12);
+        assert_eq!(design_value(&d, "field_mt"), Some(20.0));
+        assert!(design_value(&d, "direction_deg.1.xz").unwrap().abs() < 1e-12);
+        assert!((design_value(&d, "direction_deg.1.zx").unwrap() - 90.0).abs() < 1e-12);
+        assert_eq!(design_value(&d, "direction_deg.0.xz"), None);
+        assert_eq!(design_value(&d, "geometry.thickness_mm"), None);
+    }
 
     /// The Halton points in base 2 and 3 are the textbook ones and stay inside the box.
     #[test]
