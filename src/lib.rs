@@ -3,7 +3,9 @@
 //! Design tool for magnetic soft robotic swimmers: films of magnetized elastomer driven through a
 //! viscous fluid by a uniform, time-varying field. Two models answer the same questions for the
 //! same [`design::Design`]: the fast surrogate ([`rod`]: Kirchhoff rod, resistive-force drag,
-//! hard-magnetic body torques) and, later, the full-order shell–Stokeslet model.
+//! hard-magnetic body torques) and the full-order model ([`shell`] in Stokes flow through
+//! regularized Stokeslets, [`stokes`], coupled in [`fsi`]). [`optimize`] searches designs on
+//! either under contact, steadiness and stability constraints.
 pub mod cli;
 pub mod design;
 pub mod export;
