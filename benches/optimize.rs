@@ -19,16 +19,10 @@ fn problem() -> SwimmerProblem {
         upper,
     };
     SwimmerProblem {
-        base: DesignArgs {
-            design: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("designs/carangiform.toml"),
-            model: Model::Surrogate,
-            mn: None,
-            fn_: None,
-            l0_over_l: None,
-            aspect_ratio: None,
-            set: vec![],
-            json: false,
-        },
+        base: DesignArgs::new(
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("designs/carangiform.toml"),
+            Model::Surrogate,
+        ),
         variables: vec![
             bound("l0_over_l", 0.1, 1.0),
             bound("aspect_ratio", 1.0, 8.0),

@@ -1,7 +1,7 @@
 //! Colour maps of sweep results (PNG and SVG), like the paper's blpc maps: one cell per point,
 //! coloured by z (viridis), with markers for the regimes and the maximum annotated.
-use crate::design::DesignError;
 use crate::io::atomic::write_atomic;
+use crate::sweep::run::column;
 use anyhow::{Context, Result, bail};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -20,31 +20,12 @@ pub struct MapData {
     pub lines: Vec<Vec<(f64, f64)>>,
 }
 
-/// Index of column `name` in `header`, or of `set_<name>` (a swept input); `flag` names the
-/// option in the error.
-fn column(header: &csv::StringRecord, name: &str, flag: &str) -> Result<usize, DesignError> {
-    header
-        .iter()
-        .position(|h| h == name)
-        .or_else(|| header.iter().position(|h| h == format!("set_{name}")))
-        .ok_or_else(|| {
-            let names: Vec<&str> = header.iter().collect();
-            DesignError::invalid(
-                flag,
-                format!(
-                    "no column {name:?} in the CSV; allowed: {}",
-                    names.join(", ")
-                ),
-            )
-        })
-}
-
 /// Reads columns `x`, `y`, `z` (and `status`, if present) of a results CSV. Rows whose x or y
 /// is not a number are skipped; a z that is not a number is NaN (drawn grey).
 pub fn read_map(path: &Path, x: &str, y: &str, z: &str) -> Result<MapData> {
     let mut r =
         csv::Reader::from_path(path).with_context(|| format!("reading {}", path.display()))?;
-    let header = r.headers()?.clone();
+    let header: Vec<String> = r.headers()?.iter().map(str::to_string).collect();
     let (ix, iy, iz) = (
         column(&header, x, "--x")?,
         column(&header, y, "--y")?,

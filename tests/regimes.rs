@@ -26,7 +26,7 @@ fn self_contact_is_flagged_and_a_straight_film_is_not() {
     d.set_fn(5.0).unwrap();
     let curled = run(&d, 2);
     assert_eq!(curled.status, SimStatus::SelfContact);
-    let (cycle, t) = curled.status_at.unwrap();
+    let (cycle, t) = curled.status_at;
     assert_eq!(cycle, 1);
     assert!(t > 0.0 && t <= d.period());
     assert!(curled.metrics.min_clearance_over_h < 0.0);

@@ -1,11 +1,11 @@
 //! `magswim export`: a design as a lab specification (design file, outline SVG/DXF in mm, sheet
 //! in JSON and Markdown with the predictions of one or both models).
-use super::{DesignArgs, Model, design_label};
+use super::{DesignArgs, Model};
 use crate::export::{magnetization_plan, outline_dxf, outline_loops, outline_svg};
 use crate::io::atomic::OutputDir;
 use crate::shell::mesh::mesh_design;
-use crate::sim::{RunOptions, run_summary};
-use anyhow::{Result, bail};
+use crate::study::verify::predict;
+use anyhow::Result;
 use clap::{Args, ValueEnum};
 use serde_json::{Value, json};
 use std::fmt::Write as _;
@@ -33,16 +33,15 @@ pub struct ExportArgs {
 }
 
 pub fn run(args: &ExportArgs) -> Result<()> {
-    if !(1..=1000).contains(&args.cycles) {
-        bail!(crate::design::DesignError::range(
-            "--cycles",
-            args.cycles as f64,
-            "integer in [1, 1000]"
-        ));
+    crate::design::check_count("--cycles", args.cycles, 1, 1000)?;
+    let mut models = vec![Model::Surrogate];
+    if args.verify.is_some() {
+        models.push(Model::Full);
     }
+    let predictions = predict(&args.common, &models, args.cycles)?;
     let (dir, blpc) = write_spec(
         &args.common,
-        args.verify.is_some(),
+        predictions,
         args.cycles,
         serde_json::Map::new(),
         &args.out,
@@ -57,35 +56,17 @@ pub fn run(args: &ExportArgs) -> Result<()> {
 }
 
 /// Writes the specification of the design of `common` into `out` (design.toml, outline.svg,
-/// outline.dxf, spec.json, spec.md), with predictions of the surrogate and, if `with_full`, the
-/// full model over `cycles` cycles; `extra` entries are added to spec.json (and listed in
+/// outline.dxf, spec.json, spec.md), with `predictions` (run summaries of `cycles` cycles by
+/// model name, from [`predict`]); `extra` entries are added to spec.json (and listed in
 /// spec.md). Returns the directory and the surrogate blpc.
 pub fn write_spec(
     common: &DesignArgs,
-    with_full: bool,
+    predictions: serde_json::Map<String, Value>,
     cycles: usize,
     extra: serde_json::Map<String, Value>,
     out: &std::path::Path,
 ) -> Result<(PathBuf, f64)> {
     let (design, _) = common.load()?;
-    let label = design_label(&common.design);
-    let run = RunOptions {
-        cycles,
-        ..Default::default()
-    };
-    let mut predictions = serde_json::Map::new();
-    let mut models = vec![Model::Surrogate];
-    if with_full {
-        models.push(Model::Full);
-    }
-    for m in models {
-        let (d, sim) = common.load_as(m)?;
-        let out = sim.simulate(&d, &run)?;
-        predictions.insert(
-            sim.name().into(),
-            run_summary(&label, &d, sim.name(), &out, cycles),
-        );
-    }
     let mesh = mesh_design(&design, 0.02 * design.length())
         .or_else(|_| mesh_design(&design, 0.046 * design.length()))
         .map_err(|e| crate::design::DesignError::invalid("geometry", e.to_string()))?;

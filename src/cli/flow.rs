@@ -2,7 +2,7 @@
 //! the front (x–z), top (x–y) and side (y–z) planes (VTK series, PNG/SVG maps with streamlines)
 //! and the volume flow rates through them, normalised by L̄³/T, beside blpc.
 use super::{DesignArgs, design_label};
-use crate::design::DesignError;
+use crate::design::{DesignError, check_count};
 use crate::io::atomic::OutputDir;
 use crate::io::vtk::pvd_collection;
 use crate::plot::{MapData, write_map};
@@ -32,20 +32,9 @@ pub struct FlowArgs {
 }
 
 pub fn run(args: &FlowArgs) -> Result<()> {
-    let range = |name: &str, v: usize, lo: usize, hi: usize| -> Result<()> {
-        if (lo..=hi).contains(&v) {
-            Ok(())
-        } else {
-            bail!(DesignError::range(
-                name,
-                v as f64,
-                format!("integer in [{lo}, {hi}]")
-            ))
-        }
-    };
-    range("--cycles", args.cycles, 1, 1000)?;
-    range("--frames", args.frames, 1, 1000)?;
-    range("--resolution", args.resolution, 3, 400)?;
+    check_count("--cycles", args.cycles, 1, 1000)?;
+    check_count("--frames", args.frames, 1, 1000)?;
+    check_count("--resolution", args.resolution, 3, 400)?;
     let (design, model) = args.common.load()?;
     if model.name() != "full" {
         bail!(DesignError::invalid(

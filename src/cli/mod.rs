@@ -69,6 +69,16 @@ pub enum Model {
     Full,
 }
 
+impl Model {
+    /// The name the model reports ([`crate::sim::Simulator::name`]) and its settings prefix.
+    pub fn name(self) -> &'static str {
+        match self {
+            Model::Surrogate => "surrogate",
+            Model::Full => "full",
+        }
+    }
+}
+
 /// Options shared by every command that runs a swimmer.
 #[derive(Debug, Clone, Args)]
 pub struct DesignArgs {
@@ -99,6 +109,20 @@ pub struct DesignArgs {
 }
 
 impl DesignArgs {
+    /// `design` as it is on `model`: no overrides, summary output.
+    pub fn new(design: PathBuf, model: Model) -> Self {
+        DesignArgs {
+            design,
+            model,
+            mn: None,
+            fn_: None,
+            l0_over_l: None,
+            aspect_ratio: None,
+            set: Vec::new(),
+            json: false,
+        }
+    }
+
     /// Loads the design with all overrides applied, and the model to run it on.
     pub fn load(&self) -> Result<(Design, Box<dyn Simulator>)> {
         self.load_as(self.model)
@@ -108,10 +132,7 @@ impl DesignArgs {
     pub fn load_as(&self, model: Model) -> Result<(Design, Box<dyn Simulator>)> {
         // `surrogate.*` and `full.*` go to the models' settings (those of the other model are
         // ignored, so one command line can drive both); the rest to the design.
-        let prefix = match model {
-            Model::Surrogate => "surrogate.",
-            Model::Full => "full.",
-        };
+        let prefix = format!("{}.", model.name());
         let is_model = |s: &&String| {
             ["surrogate.", "full."]
                 .iter()
@@ -120,7 +141,11 @@ impl DesignArgs {
         let model_sets: Vec<String> = self
             .set
             .iter()
-            .filter_map(|s| s.trim_start().strip_prefix(prefix).map(str::to_string))
+            .filter_map(|s| {
+                s.trim_start()
+                    .strip_prefix(prefix.as_str())
+                    .map(str::to_string)
+            })
             .collect();
         let design_sets: Vec<String> = self.set.iter().filter(|s| !is_model(s)).cloned().collect();
         let mut design = load_design(&self.design, &design_sets)
@@ -163,7 +188,7 @@ impl DesignArgs {
     pub fn check_parameter(name: &str, field: &str) -> Result<(), DesignError> {
         if PARAMETERS.contains(&name) || name.contains('.') {
             if name.starts_with("direction_deg.") {
-                segment_direction(name, 0.0, field)?;
+                parse_direction(name, field)?;
             }
             return Ok(());
         }
@@ -200,9 +225,9 @@ impl DesignArgs {
     }
 }
 
-/// `direction_deg.K.PLANE` at `deg` degrees as a `--set` of segment K's direction: the unit
-/// vector at that angle from the plane's first axis towards its second.
-fn segment_direction(name: &str, deg: f64, field: &str) -> Result<String, DesignError> {
+/// Segment K and the plane's axes (a, b) of `direction_deg.K.PLANE`; `field` names it in the
+/// error.
+fn parse_direction(name: &str, field: &str) -> Result<(usize, usize, usize), DesignError> {
     let bad = || {
         DesignError::invalid(
             field,
@@ -217,12 +242,7 @@ fn segment_direction(name: &str, deg: f64, field: &str) -> Result<String, Design
     if parts.next().is_some() {
         return Err(bad());
     }
-    let axis = |c: char| match c {
-        'x' => Some(0),
-        'y' => Some(1),
-        'z' => Some(2),
-        _ => None,
-    };
+    let axis = |c: char| "xyz".find(c);
     let mut chars = plane.chars();
     let (Some(a), Some(b), None) = (
         chars.next().and_then(axis),
@@ -234,6 +254,13 @@ fn segment_direction(name: &str, deg: f64, field: &str) -> Result<String, Design
     if a == b {
         return Err(bad());
     }
+    Ok((k, a, b))
+}
+
+/// `direction_deg.K.PLANE` at `deg` degrees as a `--set` of segment K's direction: the unit
+/// vector at that angle from the plane's first axis towards its second.
+fn segment_direction(name: &str, deg: f64, field: &str) -> Result<String, DesignError> {
+    let (k, a, b) = parse_direction(name, field)?;
     let mut d = [0.0; 3];
     d[a] = deg.to_radians().cos();
     d[b] = deg.to_radians().sin();
@@ -241,6 +268,28 @@ fn segment_direction(name: &str, deg: f64, field: &str) -> Result<String, Design
         "magnetization.segments.{k}.direction=[{}, {}, {}]",
         d[0], d[1], d[2]
     ))
+}
+
+/// The value of parameter `name` (as for [`DesignArgs::assign`]) in `design`, where it has one.
+pub fn parameter_value(design: &Design, name: &str) -> Option<f64> {
+    let nd = design.nondim();
+    match name {
+        "mn" => Some(nd.mn),
+        "fn" => Some(nd.fn_),
+        "l0_over_l" => Some(nd.l0_over_l),
+        "aspect_ratio" => Some(nd.aspect_ratio),
+        "field_mt" => Some(design.field.amplitude_mt),
+        "frequency_hz" => Some(design.field.frequency_hz),
+        n if n.starts_with("direction_deg.") => {
+            let (k, a, b) = parse_direction(n, n).ok()?;
+            let crate::design::Magnetization::Segments { segments } = &design.magnetization else {
+                return None;
+            };
+            let d = segments.get(k)?.direction?;
+            Some(d[b].atan2(d[a]).to_degrees())
+        }
+        _ => None,
+    }
 }
 
 /// Runs the parsed command.

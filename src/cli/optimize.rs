@@ -1,16 +1,17 @@
 //! `magswim optimize`: the fastest design that stays steady, stable and clear of itself, found
 //! on the surrogate, optionally verified on the full model, and exported as a lab specification.
 use super::export::{VerifyModel, write_spec};
-use super::{DesignArgs, Model, design_label};
-use crate::design::{Bound, DesignError, check_count};
+use super::stability::{parse_angles, parse_axes};
+use super::{DesignArgs, Model, design_label, parameter_value};
+use crate::design::{Bound, Design, DesignError, check_count};
 use crate::io::atomic::write_atomic;
 use crate::optimize::checkpoint::FileCheckpoint;
 use crate::optimize::problem::{Evaluator, StabilitySpec, SwimmerProblem};
 use crate::optimize::search;
 use crate::optimize::solver::{Objective, OptState, Record, Settings, TrustRegion};
 use crate::plot::write_parity;
-use crate::study::verify::{VerifyRow, verify};
-use crate::sweep::run::read_rows;
+use crate::study::verify::{VerifyRow, predict, verify};
+use crate::sweep::run::{column, read_rows};
 use anyhow::{Context, Result, bail};
 use argmin::core::checkpointing::Checkpoint;
 use argmin::core::observers::Observe;
@@ -69,7 +70,7 @@ pub struct OptimizeArgs {
     /// moment about its own axis), and the surrogate keeps a rolled carangiform rolled.
     #[arg(long, default_value = "yz")]
     pub stability_axes: String,
-    /// Tilt angles of the stability constraint [deg], comma-separated.
+    /// Tilt angles of the stability constraint [deg]: a comma list or FROM:TO:STEP.
     #[arg(long, default_value = "45,90")]
     pub stability_angles: String,
     /// Relative tolerance of the stability constraint.
@@ -114,34 +115,6 @@ fn parse_vary(text: &str) -> Result<Bound, DesignError> {
     })
 }
 
-/// The value of parameter `name` (as for [`DesignArgs::assign`]) in `design`, where it has one.
-fn design_value(design: &crate::design::Design, name: &str) -> Option<f64> {
-    let nd = design.nondim();
-    match name {
-        "mn" => Some(nd.mn),
-        "fn" => Some(nd.fn_),
-        "l0_over_l" => Some(nd.l0_over_l),
-        "aspect_ratio" => Some(nd.aspect_ratio),
-        "field_mt" => Some(design.field.amplitude_mt),
-        "frequency_hz" => Some(design.field.frequency_hz),
-        n if n.starts_with("direction_deg.") => {
-            let mut parts = n.split('.').skip(1);
-            let k: usize = parts.next()?.parse().ok()?;
-            let axes: Vec<usize> = parts
-                .next()?
-                .chars()
-                .map(|c| "xyz".find(c))
-                .collect::<Option<_>>()?;
-            let crate::design::Magnetization::Segments { segments } = &design.magnetization else {
-                return None;
-            };
-            let d = segments.get(k)?.direction?;
-            Some(d[axes[1]].atan2(d[axes[0]]).to_degrees())
-        }
-        _ => None,
-    }
-}
-
 /// Radical inverse of `i` in base `b` (the Halton sequence's coordinate).
 fn radical_inverse(mut i: usize, b: usize) -> f64 {
     let (mut f, mut r) = (1.0, 0.0);
@@ -166,8 +139,8 @@ fn halton(vars: &[Bound], count: usize) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// Base arguments, variables and coil limit, all checked.
-fn problem(args: &OptimizeArgs) -> Result<(SwimmerProblem, f64)> {
+/// Base arguments, variables and coil limit, all checked, and the base design.
+fn problem(args: &OptimizeArgs) -> Result<(SwimmerProblem, f64, Design)> {
     check_count("--budget", args.budget, 1, 100_000)?;
     check_count("--top", args.top, 1, 100)?;
     check_count("--cycles", args.cycles, 2, 1000)?;
@@ -186,26 +159,17 @@ fn problem(args: &OptimizeArgs) -> Result<(SwimmerProblem, f64)> {
         }
     }
     let base = DesignArgs {
-        design: args
-            .design
-            .clone()
-            .unwrap_or_else(|| PathBuf::from(DEFAULT_DESIGN)),
-        model: args.model,
-        mn: None,
         fn_: args.fn_,
-        l0_over_l: None,
-        aspect_ratio: None,
         set: args.set.clone(),
-        json: false,
+        ..DesignArgs::new(
+            args.design
+                .clone()
+                .unwrap_or_else(|| PathBuf::from(DEFAULT_DESIGN)),
+            args.model,
+        )
     };
     let (design, _) = base.load()?;
-    let space = design
-        .optimize
-        .clone()
-        .unwrap_or(crate::design::SearchSpace {
-            vary: vec![],
-            coil_max_mt: None,
-        });
+    let space = design.optimize.clone().unwrap_or_default();
     let coil = args
         .coil_max_mt
         .or(space.coil_max_mt)
@@ -280,29 +244,8 @@ fn problem(args: &OptimizeArgs) -> Result<(SwimmerProblem, f64)> {
     let stability = if args.stability_axes == "none" {
         None
     } else {
-        let axes: Vec<char> = args.stability_axes.chars().collect();
-        if axes.is_empty() || axes.iter().any(|a| !"xyz".contains(*a)) {
-            bail!(DesignError::invalid(
-                "--stability-axes",
-                format!("{:?}: letters of xyz, or none", args.stability_axes)
-            ));
-        }
-        let angles = args
-            .stability_angles
-            .split(',')
-            .map(|a| a.trim().parse::<f64>())
-            .collect::<Result<Vec<f64>, _>>()
-            .ok()
-            .filter(|a| !a.is_empty() && a.iter().all(|d| d.is_finite() && d.abs() <= 180.0))
-            .ok_or_else(|| {
-                DesignError::invalid(
-                    "--stability-angles",
-                    format!(
-                        "{:?}: comma-separated angles in [-180, 180]",
-                        args.stability_angles
-                    ),
-                )
-            })?;
+        let axes = parse_axes(&args.stability_axes, "--stability-axes")?;
+        let angles = parse_angles(&args.stability_angles, "--stability-angles")?;
         Some(StabilitySpec {
             axes,
             angles_deg: angles,
@@ -345,7 +288,7 @@ fn problem(args: &OptimizeArgs) -> Result<(SwimmerProblem, f64)> {
             })?;
         }
     }
-    Ok((p, coil))
+    Ok((p, coil, design))
 }
 
 /// Updates the progress bar's message each iteration.
@@ -375,11 +318,7 @@ impl Observe<OptState> for Progress {
 fn baseline(problem: &SwimmerProblem, dir: &std::path::Path) -> Result<Value> {
     let (header, rows) = read_rows(&dir.join("results.csv"), false)
         .with_context(|| format!("{} is not a finished sweep directory", dir.display()))?;
-    let col = |n: &str| {
-        header.iter().position(|h| h == n).ok_or_else(|| {
-            DesignError::invalid("--baseline", format!("{} has no column {n}", dir.display()))
-        })
-    };
+    let col = |n: &str| column(&header, n, "--baseline");
     let vars: Vec<usize> = problem
         .variables
         .iter()
@@ -420,7 +359,7 @@ fn margins(names: &[String], r: &Record) -> serde_json::Map<String, Value> {
 }
 
 pub fn run(args: &OptimizeArgs) -> Result<()> {
-    let (problem, coil) = problem(args)?;
+    let (problem, coil, design) = problem(args)?;
     let label = design_label(&problem.base.design);
     let out = args
         .out
@@ -430,7 +369,7 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
     let constraints = problem.constraint_names();
     let described = json!({
         "design": problem.base.design,
-        "model": format!("{:?}", args.model).to_lowercase(),
+        "model": args.model.name(),
         "variables": problem.variables,
         "constraints": constraints,
         "coil_max_mt": coil,
@@ -471,12 +410,11 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
         serde_json::to_string_pretty(&described)?.as_bytes(),
     )?;
 
-    let (design, _) = problem.base.load()?;
     let mut starts = vec![
         problem
             .variables
             .iter()
-            .map(|v| design_value(&design, &v.name).unwrap_or(0.5 * (v.lower + v.upper)))
+            .map(|v| parameter_value(&design, &v.name).unwrap_or(0.5 * (v.lower + v.upper)))
             .collect::<Vec<f64>>(),
     ];
     starts.extend(halton(&problem.variables, args.starts));
@@ -529,7 +467,7 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
     let count = |p| s.records.iter().filter(|r| r.phase == p).count();
     let mut summary = json!({
         "design": label,
-        "model": format!("{:?}", args.model).to_lowercase(),
+        "model": args.model.name(),
         "variables": problem.variables,
         "constraints": constraints,
         "evaluations": s.records.len(),
@@ -599,13 +537,13 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
         "optimization".into(),
         json!({"variables": summary["best"]["x"], "evaluations": s.records.len(), "budget": args.budget, "coil_max_mt": coil, "stability": problem.stability, "termination": done.termination}),
     );
-    let (best_dir, _) = write_spec(
-        &problem.args_at(&best.x),
-        args.verify.is_some(),
-        args.cycles,
-        extra,
-        &out.join("best"),
-    )?;
+    // The winner's runs: from the verification (it is its first case) or the surrogate alone.
+    let winner = problem.args_at(&best.x);
+    let predictions = match &verification {
+        Some((rows, _)) => rows[0].predictions.clone(),
+        None => predict(&winner, &[Model::Surrogate], args.cycles)?,
+    };
+    let (best_dir, _) = write_spec(&winner, predictions, args.cycles, extra, &out.join("best"))?;
     summary["export"] = json!(best_dir);
     write_atomic(
         &out.join("summary.json"),
@@ -755,12 +693,12 @@ mod tests {
         let path =
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/carangiform.toml");
         let d = crate::io::design_file::load_design(&path, &[]).unwrap();
-        assert!((design_value(&d, "l0_over_l").unwrap() - 0.55).abs() < 1e-12);
-        assert_eq!(design_value(&d, "field_mt"), Some(20.0));
-        assert!(design_value(&d, "direction_deg.1.xz").unwrap().abs() < 1e-12);
-        assert!((design_value(&d, "direction_deg.1.zx").unwrap() - 90.0).abs() < 1e-12);
-        assert_eq!(design_value(&d, "direction_deg.0.xz"), None);
-        assert_eq!(design_value(&d, "geometry.thickness_mm"), None);
+        assert!((parameter_value(&d, "l0_over_l").unwrap() - 0.55).abs() < 1e-12);
+        assert_eq!(parameter_value(&d, "field_mt"), Some(20.0));
+        assert!(parameter_value(&d, "direction_deg.1.xz").unwrap().abs() < 1e-12);
+        assert!((parameter_value(&d, "direction_deg.1.zx").unwrap() - 90.0).abs() < 1e-12);
+        assert_eq!(parameter_value(&d, "direction_deg.0.xz"), None);
+        assert_eq!(parameter_value(&d, "geometry.thickness_mm"), None);
     }
 
     /// The Halton points in base 2 and 3 are the textbook ones and stay inside the box.

@@ -1,7 +1,7 @@
 //! `magswim stability`: blpc per cycle after an initial tilt about x, y and z, a map per axis and
 //! a verdict with a stability margin.
 use super::{DesignArgs, design_label};
-use crate::design::DesignError;
+use crate::design::{DesignError, check_count};
 use crate::io::atomic::OutputDir;
 use crate::plot::{MapData, write_map};
 use crate::study::stability::stability;
@@ -30,11 +30,11 @@ pub struct StabilityArgs {
     pub out: Option<PathBuf>,
 }
 
-/// Parses "0:90:15" or "0,30,60".
-fn parse_angles(text: &str) -> Result<Vec<f64>, DesignError> {
+/// Parses "0:90:15" or "0,30,60" (angles in degrees); `field` names the option in the error.
+pub(super) fn parse_angles(text: &str, field: &str) -> Result<Vec<f64>, DesignError> {
     let bad = || {
         DesignError::invalid(
-            "--angles",
+            field,
             format!(
                 "{text:?}: expected FROM:TO:STEP (STEP > 0) or a comma list, in [-180, 180] deg"
             ),
@@ -67,22 +67,22 @@ fn parse_angles(text: &str) -> Result<Vec<f64>, DesignError> {
     Ok(angles)
 }
 
-pub fn run(args: &StabilityArgs) -> Result<()> {
-    let angles = parse_angles(&args.angles)?;
-    let axes: Vec<char> = args.axes.chars().collect();
+/// Parses tilt axes such as "xyz" or "yz"; `field` names the option in the error.
+pub(super) fn parse_axes(text: &str, field: &str) -> Result<Vec<char>, DesignError> {
+    let axes: Vec<char> = text.chars().collect();
     if axes.is_empty() || axes.iter().any(|c| !"xyz".contains(*c)) {
-        bail!(DesignError::invalid(
-            "--axes",
-            format!("{:?}: use letters from x, y, z", args.axes)
+        return Err(DesignError::invalid(
+            field,
+            format!("{text:?}: use letters from x, y, z"),
         ));
     }
-    if !(1..=1000).contains(&args.cycles) {
-        bail!(DesignError::range(
-            "--cycles",
-            args.cycles as f64,
-            "integer in [1, 1000]"
-        ));
-    }
+    Ok(axes)
+}
+
+pub fn run(args: &StabilityArgs) -> Result<()> {
+    let angles = parse_angles(&args.angles, "--angles")?;
+    let axes = parse_axes(&args.axes, "--axes")?;
+    check_count("--cycles", args.cycles, 1, 1000)?;
     if !(args.tolerance > 0.0 && args.tolerance <= 10.0) {
         bail!(DesignError::range("--tolerance", args.tolerance, "(0, 10]"));
     }

@@ -1,6 +1,6 @@
 //! `magswim sweep` and `magswim merge`: parametric sweeps, whole or sharded, and joining shards.
 use super::Model;
-use crate::design::DesignError;
+use crate::design::{DesignError, check_count};
 use crate::sweep::merge::merge;
 use crate::sweep::plan::Plan;
 use crate::sweep::run::run_sweep;
@@ -70,13 +70,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         None => (0, 1),
     };
     if let Some(t) = args.threads {
-        if !(1..=1024).contains(&t) {
-            bail!(DesignError::range(
-                "--threads",
-                t as f64,
-                "integer in [1, 1024]"
-            ));
-        }
+        check_count("--threads", t, 1, 1024)?;
     }
     let plan = Plan::load(&args.plan, args.model)?;
     let out = args.out.clone().unwrap_or_else(|| {

@@ -1,12 +1,12 @@
 //! `magswim verify`: rerun designs, or the best points of a sweep, on both models and report
 //! how far the surrogate can be trusted.
 use super::{DesignArgs, Model};
-use crate::design::DesignError;
+use crate::design::{DesignError, check_count};
 use crate::io::atomic::OutputDir;
 use crate::plot::write_parity;
 use crate::study::verify::verify;
 use crate::sweep::plan::Plan;
-use crate::sweep::run::{Manifest, read_rows};
+use crate::sweep::run::{Manifest, column, read_rows};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde_json::json;
@@ -41,20 +41,14 @@ fn sweep_cases(
     top: usize,
     sets: &[String],
 ) -> Result<(Vec<(String, DesignArgs)>, usize)> {
-    let manifest: Manifest = serde_json::from_slice(
-        &std::fs::read(dir.join("manifest.json"))
-            .with_context(|| format!("{} is not a sweep directory", dir.display()))?,
-    )?;
+    let manifest = Manifest::read(dir)?;
     let plan = Plan::load(Path::new(&manifest.plan_path), Model::Surrogate)
         .with_context(|| format!("reloading the sweep's plan {}", manifest.plan_path))?;
     let (header, rows) = read_rows(&dir.join("rows.csv"), false)?;
-    let col = |n: &str| {
-        header
-            .iter()
-            .position(|h| h == n)
-            .with_context(|| format!("no column {n}"))
-    };
-    let (ib, is) = (col("blpc")?, col("status")?);
+    let (ib, is) = (
+        column(&header, "blpc", "targets")?,
+        column(&header, "status", "targets")?,
+    );
     let mut best: Vec<(usize, f64)> = rows
         .iter()
         .filter(|r| matches!(&r[is], "steady" | "unsteady"))
@@ -77,20 +71,8 @@ fn sweep_cases(
 }
 
 pub fn run(args: &VerifyArgs) -> Result<()> {
-    if !(1..=10_000).contains(&args.top) {
-        bail!(DesignError::range(
-            "--top",
-            args.top as f64,
-            "integer in [1, 10000]"
-        ));
-    }
-    if !(1..=1000).contains(&args.cycles) {
-        bail!(DesignError::range(
-            "--cycles",
-            args.cycles as f64,
-            "integer in [1, 1000]"
-        ));
-    }
+    check_count("--top", args.top, 1, 10_000)?;
+    check_count("--cycles", args.cycles, 1, 1000)?;
     let mut cases = Vec::new();
     let mut cycles = args.cycles;
     for t in &args.targets {
@@ -100,14 +82,9 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
             cycles = plan_cycles;
         } else {
             let a = DesignArgs {
-                design: t.clone(),
-                model: Model::Surrogate,
-                mn: None,
-                fn_: None,
-                l0_over_l: None,
-                aspect_ratio: None,
                 set: args.set.clone(),
                 json: true,
+                ..DesignArgs::new(t.clone(), Model::Surrogate)
             };
             a.load()?;
             cases.push((t.display().to_string(), a));

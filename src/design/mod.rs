@@ -40,7 +40,7 @@ pub struct Design {
 
 /// What `magswim optimize` may vary, within which bounds, and the strongest field the coils
 /// give.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SearchSpace {
     #[serde(default)]

@@ -173,15 +173,7 @@ pub fn swim(
                 if let Some(k) = run.flow_frames {
                     let every = (n / k.clamp(1, n)).max(1);
                     if (i + 1) % every == 0 && samples.len() < k {
-                        let x = st.x.clone();
-                        let forces = st.fluid_forces(&x, &drive.value(t));
-                        samples.push(FlowSample {
-                            t,
-                            centroid: centroid(&x),
-                            points: x,
-                            forces,
-                            fluid: *st.fluid(),
-                        });
+                        samples.push(flow_sample(&mut st, &drive, t, centroid));
                     }
                 }
                 tally.alignment(&net_moment(mesh, &st.x), &drive.value(t));
@@ -199,15 +191,7 @@ pub fn swim(
     let flow = match run.flow_resolution {
         Some(res) if status != SimStatus::Diverged => {
             let t_end = trajectory.last().map_or(0.0, |p| p.t);
-            let x = st.x.clone();
-            let sample = FlowSample {
-                t: t_end,
-                forces: st.fluid_forces(&x, &drive.value(t_end)),
-                centroid: centroid(&x),
-                points: x,
-                fluid: *st.fluid(),
-            };
-            planes(&sample, l, res)
+            planes(&flow_sample(&mut st, &drive, t_end, centroid), l, res)
                 .iter()
                 .map(|p| (p.name.to_string(), p.polydata()))
                 .collect()
@@ -216,7 +200,7 @@ pub fn swim(
     };
     Ok(SimOutcome {
         status,
-        status_at: Some(at),
+        status_at: at,
         status_detail: detail,
         metrics,
         steps,
@@ -228,6 +212,24 @@ pub fn swim(
         mean_krylov_iterations: st.stats.krylov_iterations as f64 / steps.max(1) as f64,
         factorizations: st.stats.factorizations,
     })
+}
+
+/// The flow's sources at time `t`: the nodes, and the forces they exert on the fluid.
+/// `centroid` is the material centroid of a configuration.
+fn flow_sample(
+    st: &mut FsiStepper<'_>,
+    drive: &Drive,
+    t: f64,
+    centroid: impl Fn(&[Vector3<f64>]) -> Vector3<f64>,
+) -> FlowSample {
+    let x = st.x.clone();
+    FlowSample {
+        t,
+        forces: st.fluid_forces(&x, &drive.value(t)),
+        centroid: centroid(&x),
+        points: x,
+        fluid: *st.fluid(),
+    }
 }
 
 /// One step of `dt`, retried as 2^m backward-Euler substeps after a failure.

@@ -19,7 +19,15 @@ pub struct FileCheckpoint {
     pub budget: usize,
 }
 
-#[derive(Serialize, Deserialize)]
+/// What a checkpoint holds; written from references (no copy of the records per save).
+#[derive(Serialize)]
+struct SavedRef<'a> {
+    solver: &'a TrustRegion,
+    state: &'a OptState,
+}
+
+/// [`SavedRef`] read back (bincode writes both the same way).
+#[derive(Deserialize)]
 struct Saved {
     solver: TrustRegion,
     state: OptState,
@@ -93,11 +101,10 @@ impl FileCheckpoint {
 impl Checkpoint<TrustRegion, OptState> for FileCheckpoint {
     fn save(&self, solver: &TrustRegion, state: &OptState) -> Result<(), Error> {
         self.write_logs(solver)?;
-        let saved = Saved {
-            solver: solver.clone(),
-            state: state.clone(),
-        };
-        write_atomic(&self.path(), &bincode::serialize(&saved)?)?;
+        write_atomic(
+            &self.path(),
+            &bincode::serialize(&SavedRef { solver, state })?,
+        )?;
         Ok(())
     }
 

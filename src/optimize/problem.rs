@@ -2,6 +2,7 @@
 //! that are ≥ 0 when satisfied, and the swimmer problem that answers with simulations.
 use crate::cli::{DesignArgs, Model};
 use crate::design::Bound;
+use crate::sim::metrics::regime_margins;
 use crate::sim::{RunOptions, SimStatus};
 use crate::study::reverse::reverse;
 use crate::study::stability::stability;
@@ -100,9 +101,8 @@ impl Evaluator for SwimmerProblem {
         n
     }
 
-    /// Margins: clearance = min distance of non-adjacent parts / h − 1; steady = 1 − (change of
-    /// the last cycle)/(steady tolerance); follows_field = 1 − phase lag / allowed lag; propels
-    /// = |blpc| / floppy threshold − 1; stability and bidirectional as in their studies.
+    /// Margins: clearance = min distance of non-adjacent parts / h − 1; steady, follows_field
+    /// and propels from [`regime_margins`]; stability and bidirectional as in their studies.
     fn evaluate(&self, x: &[f64]) -> Result<Outcome> {
         let (design, sim) = self.args_at(x).load_as(self.model)?;
         let th = sim.thresholds();
@@ -112,19 +112,12 @@ impl Evaluator for SwimmerProblem {
         };
         let out = sim.simulate(&design, &run)?;
         let m = &out.metrics;
-        let c = &m.per_cycle_blpc;
-        let steady = match c.len() {
-            0 | 1 => -1.0,
-            n => {
-                let allowed = th.steady_abs.max(th.steady_rel * c[n - 1].abs());
-                1.0 - (c[n - 1] - c[n - 2]).abs() / allowed
-            }
-        };
+        let r = regime_margins(m, th);
         let mut constraints = vec![
             capped(m.min_clearance_over_h),
-            capped(steady),
-            capped(1.0 - m.phase_lag_deg / th.floppy_max_lag_deg),
-            capped(m.blpc.abs() / th.floppy_blpc - 1.0),
+            capped(r.steady),
+            capped(r.follows_field),
+            capped(r.propels),
         ];
         if let Some(s) = &self.stability {
             let st = stability(

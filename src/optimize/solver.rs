@@ -71,8 +71,8 @@ pub struct IterationRecord {
     pub center: usize,
     /// Trust radius after the iteration, in the unit box.
     pub radius: f64,
-    /// accepted (model step), stencil (a stencil point was better), rejected, or converged
-    /// (radius below the minimum: the local search ends).
+    /// global start, accepted (model step), stencil (a stencil point was better), rejected, or
+    /// converged (radius below the minimum: the local search ends).
     pub step: String,
     /// Actual over predicted merit reduction of the model step (NaN without a step).
     pub ratio: f64,
@@ -93,7 +93,7 @@ pub struct Settings {
     pub max_radius: f64,
     /// ρ of the merit, per unit margin violation, in units of the objective scale.
     pub penalty: f64,
-    /// Local searches, from the best starts at least `0.25` apart (∞-norm, unit box).
+    /// Local searches, from the best starts at least [`DISTINCT`] apart (∞-norm, unit box).
     pub searches: usize,
 }
 
@@ -133,6 +133,9 @@ pub struct TrustRegion {
 
 /// How far inside its linearized constraints a step aims.
 const INSIDE: f64 = 1e-7;
+
+/// Smallest ∞-distance (unit box) between the starts of two local searches.
+const DISTINCT: f64 = 0.25;
 
 /// Shortest ∞-distance between points of the unit box.
 fn distance(a: &[f64], b: &[f64]) -> f64 {
@@ -294,6 +297,7 @@ impl TrustRegion {
             jacobian,
         }
     }
+
     /// The global start, the first iteration (so that it is checkpointed like the others):
     /// evaluates every start, then queues the best distinct ones.
     fn global_start(
@@ -311,15 +315,14 @@ impl TrustRegion {
         if self.scale <= 0.0 {
             self.scale = 1.0;
         }
-        let mut order = idx.clone();
+        let mut order = idx;
         order.sort_by(|&a, &b| self.merit(a).total_cmp(&self.merit(b)));
-        order.dedup();
         let mut picked: Vec<usize> = vec![];
         for k in order {
             if picked.len() < self.settings.searches
                 && picked
                     .iter()
-                    .all(|&p| distance(&self.records[p].u, &self.records[k].u) >= 0.25)
+                    .all(|&p| distance(&self.records[p].u, &self.records[k].u) >= DISTINCT)
             {
                 picked.push(k);
             }
@@ -327,31 +330,46 @@ impl TrustRegion {
         let best = picked[0];
         picked.reverse();
         self.queue = picked;
+        let iteration = state.get_iter() + 1;
+        Ok(self.finish_iteration(state, iteration, 0, best, "global start", f64::NAN, t0))
+    }
+
+    /// Logs iteration `iteration` of local search `search` (its centre now record `center`,
+    /// its step and ratio), adds its time since `t0`, and moves the argmin state to the centre.
+    #[allow(clippy::too_many_arguments)]
+    fn finish_iteration(
+        &mut self,
+        state: OptState,
+        iteration: u64,
+        search: usize,
+        center: usize,
+        step: &str,
+        ratio: f64,
+        t0: std::time::Instant,
+    ) -> (OptState, Option<KV>) {
         let best_feasible = self.best_feasible_objective();
         self.history.push(IterationRecord {
-            iteration: state.get_iter() + 1,
-            search: 0,
-            center: best,
+            iteration,
+            search,
+            center,
             radius: self.radius,
-            step: "global start".into(),
-            ratio: f64::NAN,
+            step: step.into(),
+            ratio,
             best_feasible_objective: best_feasible,
             evaluations: self.records.len(),
         });
         let state = state
-            .param(self.records[best].x.clone())
-            .cost(self.merit(best));
+            .param(self.records[center].x.clone())
+            .cost(self.merit(center));
         self.elapsed_s += t0.elapsed().as_secs_f64();
-        Ok((
-            state,
-            Some(kv!(
-                "radius" => self.radius;
-                "step" => "global start";
-                "evaluations" => self.records.len() as u64;
-                "best_feasible" => best_feasible.unwrap_or(f64::NAN);
-                "search" => 0u64;
-            )),
-        ))
+        let kv = kv!(
+            "radius" => self.radius;
+            "step" => step;
+            "evaluations" => self.records.len() as u64;
+            "best_feasible" => best_feasible.unwrap_or(f64::NAN);
+            "search" => search as u64;
+        );
+        (state, Some(kv))
     }
 }
 
@@ -450,31 +468,8 @@ impl Solver<Objective, OptState> for TrustRegion {
         } else {
             step
         };
-        let best_feasible = self.best_feasible_objective();
-        self.history.push(IterationRecord {
-            iteration,
-            search: self.searches_begun,
-            center: now,
-            radius: self.radius,
-            step: step.into(),
-            ratio,
-            best_feasible_objective: best_feasible,
-            evaluations: self.records.len(),
-        });
-        let state = state
-            .param(self.records[now].x.clone())
-            .cost(self.merit(now));
-        self.elapsed_s += t0.elapsed().as_secs_f64();
-        Ok((
-            state,
-            Some(kv!(
-                "radius" => self.radius;
-                "step" => step;
-                "evaluations" => self.records.len() as u64;
-                "best_feasible" => best_feasible.unwrap_or(f64::NAN);
-                "search" => self.searches_begun as u64;
-            )),
-        ))
+        let search = self.searches_begun;
+        Ok(self.finish_iteration(state, iteration, search, now, step, ratio, t0))
     }
 
     /// Stops when the next iteration could overrun the budget, or when every queued local

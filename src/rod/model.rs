@@ -196,7 +196,7 @@ impl Simulator for RodModel {
         );
         Ok(SimOutcome {
             status,
-            status_at: Some(at),
+            status_at: at,
             status_detail: detail,
             metrics,
             steps,

@@ -153,6 +153,38 @@ pub struct Thresholds {
     pub floppy_max_lag_deg: f64,
 }
 
+impl Thresholds {
+    /// Largest change between the last two cycles of a steady run whose last cycle swam
+    /// `last` blpc.
+    pub fn steady_allowance(&self, last: f64) -> f64 {
+        self.steady_abs.max(self.steady_rel * last.abs())
+    }
+}
+
+/// The tests of [`classify`] as smooth margins, each ≥ 0 on the side of steady swimming.
+#[derive(Debug, Clone, Copy)]
+pub struct RegimeMargins {
+    /// 1 − (change of the last cycle) / (steady allowance); −1 with fewer than two cycles.
+    pub steady: f64,
+    /// 1 − phase lag / allowed lag.
+    pub follows_field: f64,
+    /// |blpc| / floppy threshold − 1.
+    pub propels: f64,
+}
+
+/// The margins of [`classify`]'s tests for `m`.
+pub fn regime_margins(m: &SwimMetrics, th: Thresholds) -> RegimeMargins {
+    let c = &m.per_cycle_blpc;
+    RegimeMargins {
+        steady: match c.len() {
+            0 | 1 => -1.0,
+            n => 1.0 - (c[n - 1] - c[n - 2]).abs() / th.steady_allowance(c[n - 1]),
+        },
+        follows_field: 1.0 - m.phase_lag_deg / th.floppy_max_lag_deg,
+        propels: m.blpc.abs() / th.floppy_blpc - 1.0,
+    }
+}
+
 /// Status of a run that completed its cycles without contact or divergence: floppy if it does
 /// not propel or its moment lags the field by more than the threshold, steady if its last two
 /// cycles agree, unsteady otherwise.
@@ -165,7 +197,7 @@ pub fn classify(m: &SwimMetrics, th: Thresholds) -> SimStatus {
         0 | 1 => SimStatus::Unsteady,
         n => {
             let (a, b) = (c[n - 1], c[n - 2]);
-            if (a - b).abs() <= th.steady_abs.max(th.steady_rel * a.abs()) {
+            if (a - b).abs() <= th.steady_allowance(a) {
                 SimStatus::Steady
             } else {
                 SimStatus::Unsteady

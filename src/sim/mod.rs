@@ -123,7 +123,7 @@ pub struct SimOutcome {
     pub status: SimStatus,
     /// Where the status was found (cycle, time [s]): the instant of self-contact or divergence;
     /// the end of the run for the statuses judged from the whole run.
-    pub status_at: Option<(usize, f64)>,
+    pub status_at: (usize, f64),
     /// Why the run diverged, if it did.
     pub status_detail: Option<String>,
     pub metrics: SwimMetrics,

@@ -63,8 +63,8 @@ pub fn run_summary(
         "speed_mm_per_s": m.speed_mm_per_s,
         "per_cycle_blpc": m.per_cycle_blpc,
         "status": out.status.as_str(),
-        "status_cycle": out.status_at.map(|a| a.0),
-        "status_time_s": out.status_at.map(|a| a.1),
+        "status_cycle": out.status_at.0,
+        "status_time_s": out.status_at.1,
         "status_detail": out.status_detail,
         "min_clearance_over_h": m.min_clearance_over_h,
         "field_alignment": m.field_alignment,
@@ -92,7 +92,7 @@ mod tests {
         let design = crate::io::design_file::load_design(&path, &[]).unwrap();
         let out = SimOutcome {
             status: SimStatus::Steady,
-            status_at: None,
+            status_at: (1, 0.2),
             status_detail: None,
             metrics: SwimMetrics::from_cycles(&[0.0, 1e-3], 1e-3, 5.0, 1.0, 1.0),
             steps: 1,

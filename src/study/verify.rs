@@ -1,11 +1,12 @@
 //! Surrogate against full model on the same designs: blpc and status side by side, and how well
 //! they agree (relative error, rank correlation, direction), so users learn where the surrogate
 //! can be trusted.
-use crate::cli::{DesignArgs, Model};
-use crate::sim::RunOptions;
+use crate::cli::{DesignArgs, Model, design_label};
+use crate::sim::{RunOptions, run_summary};
 use anyhow::Result;
 use rayon::prelude::*;
 use serde::Serialize;
+use serde_json::{Map, Value};
 
 /// One design on both models.
 #[derive(Debug, Clone, Serialize)]
@@ -22,6 +23,9 @@ pub struct VerifyRow {
     pub full_clearance_over_h: f64,
     pub surrogate_phase_lag_deg: f64,
     pub full_phase_lag_deg: f64,
+    /// Both runs' summaries by model name (for exports; not a CSV column).
+    #[serde(skip)]
+    pub predictions: Map<String, Value>,
 }
 
 /// Agreement over all rows.
@@ -70,6 +74,25 @@ pub fn spearman(a: &[f64], b: &[f64]) -> f64 {
     cov / (va * vb).sqrt()
 }
 
+/// Runs the design of `args` for `cycles` cycles on each of `models`: the run summaries
+/// ([`run_summary`]) by model name.
+pub fn predict(args: &DesignArgs, models: &[Model], cycles: usize) -> Result<Map<String, Value>> {
+    let run = RunOptions {
+        cycles,
+        ..Default::default()
+    };
+    let mut out = Map::new();
+    for &model in models {
+        let (design, sim) = args.load_as(model)?;
+        let o = sim.simulate(&design, &run)?;
+        out.insert(
+            sim.name().into(),
+            run_summary(&design_label(&args.design), &design, sim.name(), &o, cycles),
+        );
+    }
+    Ok(out)
+}
+
 /// Runs every case (label, arguments) for `cycles` cycles on both models, in parallel.
 pub fn verify(
     cases: &[(String, DesignArgs)],
@@ -78,33 +101,27 @@ pub fn verify(
     let rows: Vec<VerifyRow> = cases
         .par_iter()
         .map(|(label, args)| -> Result<VerifyRow> {
-            let run = RunOptions {
-                cycles,
-                ..Default::default()
+            let predictions = predict(args, &[Model::Surrogate, Model::Full], cycles)?;
+            let num = |model: &str, key: &str| predictions[model][key].as_f64().unwrap_or(f64::NAN);
+            let status = |model: &str| {
+                predictions[model]["status"]
+                    .as_str()
+                    .unwrap_or_default()
+                    .to_string()
             };
-            let mut out = Vec::new();
-            for model in [Model::Surrogate, Model::Full] {
-                let (design, sim) = args.load_as(model)?;
-                let o = sim.simulate(&design, &run)?;
-                out.push((
-                    o.metrics.blpc,
-                    o.status.as_str().to_string(),
-                    o.metrics.min_clearance_over_h,
-                    o.metrics.phase_lag_deg,
-                ));
-            }
-            let (s, f) = (&out[0], &out[1]);
+            let (s, f) = (num("surrogate", "blpc"), num("full", "blpc"));
             Ok(VerifyRow {
                 label: label.clone(),
-                surrogate_blpc: s.0,
-                surrogate_status: s.1.clone(),
-                full_blpc: f.0,
-                full_status: f.1.clone(),
-                relative_error: (s.0 - f.0) / f.0.abs(),
-                surrogate_clearance_over_h: s.2,
-                full_clearance_over_h: f.2,
-                surrogate_phase_lag_deg: s.3,
-                full_phase_lag_deg: f.3,
+                surrogate_blpc: s,
+                surrogate_status: status("surrogate"),
+                full_blpc: f,
+                full_status: status("full"),
+                relative_error: (s - f) / f.abs(),
+                surrogate_clearance_over_h: num("surrogate", "min_clearance_over_h"),
+                full_clearance_over_h: num("full", "min_clearance_over_h"),
+                surrogate_phase_lag_deg: num("surrogate", "phase_lag_deg"),
+                full_phase_lag_deg: num("full", "phase_lag_deg"),
+                predictions,
             })
         })
         .collect::<Result<_>>()?;

@@ -1,6 +1,6 @@
 //! Joining the outputs of the shards of one sweep into a single CSV.
 use crate::sweep::run::{Manifest, point_of, read_rows, write_sorted};
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -24,14 +24,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport> {
     let mut by_point = BTreeMap::new();
     let mut duplicates = Vec::new();
     for dir in dirs {
-        let m: Manifest = serde_json::from_slice(
-            &std::fs::read(dir.join("manifest.json")).with_context(|| {
-                format!(
-                    "{} is not a sweep directory (no manifest.json)",
-                    dir.display()
-                )
-            })?,
-        )?;
+        let m = Manifest::read(dir)?;
         if let Some(f) = &first {
             if (
                 f.plan_fingerprint.as_str(),

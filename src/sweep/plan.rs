@@ -13,7 +13,7 @@
 //! ```
 //! The points are the Cartesian product of the axes, numbered with the last axis fastest.
 use crate::cli::{DesignArgs, Model};
-use crate::design::DesignError;
+use crate::design::{DesignError, check_count};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -79,13 +79,7 @@ impl Plan {
             path: path.display().to_string(),
             message: e.to_string(),
         })?;
-        if !(1..=100_000).contains(&file.cycles) {
-            return Err(DesignError::range(
-                "cycles",
-                file.cycles as f64,
-                "integer in [1, 100000]",
-            ));
-        }
+        check_count("cycles", file.cycles, 1, 100_000)?;
         if file.axes.is_empty() {
             return Err(DesignError::invalid(
                 "axes",
@@ -200,14 +194,9 @@ impl Plan {
     /// The command-line arguments that run point `id` on `model`.
     pub fn args(&self, id: usize, model: Model) -> DesignArgs {
         let mut a = DesignArgs {
-            design: self.design.clone(),
-            model,
-            mn: None,
-            fn_: None,
-            l0_over_l: None,
-            aspect_ratio: None,
             set: self.sets.clone(),
             json: true,
+            ..DesignArgs::new(self.design.clone(), model)
         };
         for ((name, _), v) in self.axes.iter().zip(self.values(id)) {
             a.assign(name, v).expect("axis names are checked on load");

@@ -176,14 +176,9 @@ fn paper() -> BTreeMap<String, PaperRow> {
 /// Stability and reversal of one swimmer at the paper's best (Mn, Fn), as a report row.
 fn behaviour_row(model: Model, design_path: &Path, name: &str, p: &PaperRow) -> Result<String> {
     let args = crate::cli::DesignArgs {
-        design: design_path.to_path_buf(),
-        model,
         mn: Some(p.mn),
         fn_: Some(p.fn_),
-        l0_over_l: None,
-        aspect_ratio: None,
-        set: Vec::new(),
-        json: true,
+        ..crate::cli::DesignArgs::new(design_path.to_path_buf(), model)
     };
     let (design, sim) = args.load()?;
     let (angles, cycles): (Vec<f64>, usize) = match model {
@@ -232,10 +227,7 @@ fn behaviour_row(model: Model, design_path: &Path, name: &str, p: &PaperRow) -> 
 /// and writes `out/report.md`. `designs` is the folder of the five design files.
 pub fn reproduce(model: Model, designs: &Path, out: &Path) -> Result<PathBuf> {
     let (studies, cycles, grid) = studies(model);
-    let model_name = match model {
-        Model::Surrogate => "surrogate",
-        Model::Full => "full",
-    };
+    let model_name = model.name();
     std::fs::create_dir_all(out.join("plans"))?;
     let designs = std::fs::canonicalize(designs)
         .with_context(|| format!("designs folder {}", designs.display()))?;

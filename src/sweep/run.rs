@@ -6,6 +6,7 @@
 //! sorted by point, written atomically). `--resume` re-reads rows.csv, drops a torn last line left
 //! by a kill, and runs only the points it lacks.
 use crate::cli::{Model, design_label};
+use crate::design::DesignError;
 use crate::io::atomic::write_atomic;
 use crate::sim::report::RESULT_FIELDS;
 use crate::sim::{RunOptions, run_summary};
@@ -35,6 +36,38 @@ pub struct Manifest {
     /// of the identity of the sweep).
     #[serde(default)]
     pub plan_path: String,
+}
+
+impl Manifest {
+    /// The manifest of the sweep directory `dir`.
+    pub fn read(dir: &Path) -> Result<Manifest> {
+        let path = dir.join("manifest.json");
+        let bytes = std::fs::read(&path).with_context(|| {
+            format!(
+                "{} is not a sweep directory (no manifest.json)",
+                dir.display()
+            )
+        })?;
+        serde_json::from_slice(&bytes).with_context(|| format!("reading {}", path.display()))
+    }
+}
+
+/// Index of column `name` in `header`, or of `set_<name>` (a swept input); `field` names the
+/// option in the error.
+pub fn column(header: &[String], name: &str, field: &str) -> Result<usize, DesignError> {
+    header
+        .iter()
+        .position(|h| h == name)
+        .or_else(|| header.iter().position(|h| *h == format!("set_{name}")))
+        .ok_or_else(|| {
+            DesignError::invalid(
+                field,
+                format!(
+                    "no column {name:?} in the CSV; allowed: {}",
+                    header.join(", ")
+                ),
+            )
+        })
 }
 
 /// 64-bit FNV-1a of `text`, as hex (stable across Rust versions, unlike `DefaultHasher`).
@@ -117,13 +150,9 @@ pub fn run_sweep(
     resume: bool,
 ) -> Result<SweepReport> {
     let start = std::time::Instant::now();
-    let model_name = match model {
-        Model::Surrogate => "surrogate",
-        Model::Full => "full",
-    };
     let manifest = Manifest {
         plan_fingerprint: fingerprint(&plan.text),
-        model: model_name.into(),
+        model: model.name().into(),
         shard: k,
         shards: n,
         total_points: plan.len(),
@@ -143,7 +172,7 @@ pub fn run_sweep(
                 )
             ));
         }
-        let old: Manifest = serde_json::from_slice(&std::fs::read(out.join("manifest.json"))?)?;
+        let old = Manifest::read(out)?;
         if (Manifest {
             plan_path: manifest.plan_path.clone(),
             ..old
