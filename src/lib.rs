@@ -8,6 +8,7 @@
 //! either under contact, steadiness and stability constraints.
 pub mod cli;
 pub mod design;
+pub mod error;
 pub mod export;
 pub mod fsi;
 pub mod io;

@@ -1,6 +1,6 @@
 //! `magswim deform`: static shape of the clamped design in a static field.
 use super::{DesignArgs, design_label};
-use crate::design::DesignError;
+use crate::error::InputError;
 use crate::io::atomic::OutputDir;
 use crate::sim::{Clamp, DeformRequest};
 use anyhow::{Result, bail};
@@ -36,14 +36,14 @@ pub struct DeformArgs {
 
 pub fn run(args: &DeformArgs) -> Result<()> {
     if !(args.field_mt.is_finite() && (0.0..=1e4).contains(&args.field_mt)) {
-        bail!(DesignError::range(
+        bail!(InputError::range(
             "--field-mt",
             args.field_mt,
             "[0, 10000] mT"
         ));
     }
     if !(args.angle.is_finite() && (-360.0..=360.0).contains(&args.angle)) {
-        bail!(DesignError::range("--angle", args.angle, "[-360, 360] deg"));
+        bail!(InputError::range("--angle", args.angle, "[-360, 360] deg"));
     }
     let (design, model) = args.common.load()?;
     let clamp = match args.clamp {

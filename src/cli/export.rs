@@ -33,7 +33,7 @@ pub struct ExportArgs {
 }
 
 pub fn run(args: &ExportArgs) -> Result<()> {
-    crate::design::check_count("--cycles", args.cycles, 1, 1000)?;
+    crate::error::check_count("--cycles", args.cycles, 1, 1000)?;
     let mut models = vec![Model::Surrogate];
     if args.verify.is_some() {
         models.push(Model::Full);
@@ -69,7 +69,7 @@ pub fn write_spec(
     let (design, _) = common.load()?;
     let mesh = mesh_design(&design, 0.02 * design.length())
         .or_else(|_| mesh_design(&design, 0.046 * design.length()))
-        .map_err(|e| crate::design::DesignError::invalid("geometry", e.to_string()))?;
+        .map_err(|e| crate::error::InputError::invalid("geometry", e.to_string()))?;
     let loops = outline_loops(&mesh);
     let nd = design.nondim();
     let command: Vec<String> = std::env::args().collect();

@@ -2,7 +2,7 @@
 //! the front (x–z), top (x–y) and side (y–z) planes (VTK series, PNG/SVG maps with streamlines)
 //! and the volume flow rates through them, normalised by L̄³/T, beside blpc.
 use super::{DesignArgs, design_label};
-use crate::design::{DesignError, check_count};
+use crate::error::{InputError, check_count};
 use crate::io::atomic::OutputDir;
 use crate::io::vtk::pvd_collection;
 use crate::plot::{MapData, write_map};
@@ -37,7 +37,7 @@ pub fn run(args: &FlowArgs) -> Result<()> {
     check_count("--resolution", args.resolution, 3, 400)?;
     let (design, model) = args.common.load()?;
     if model.name() != "full" {
-        bail!(DesignError::invalid(
+        bail!(InputError::invalid(
             "--model",
             "the flow needs --model full (the surrogate does not resolve it)"
         ));

@@ -12,7 +12,8 @@ mod stability;
 mod sweep;
 mod verify;
 
-use crate::design::{Design, DesignError};
+use crate::design::Design;
+use crate::error::InputError;
 use crate::io::design_file::load_design;
 use crate::rod::RodModel;
 use crate::shell::ShellModel;
@@ -185,14 +186,14 @@ pub const PARAMETERS: [&str; 6] = [
 impl DesignArgs {
     /// Checks that `name` is a parameter [`DesignArgs::assign`] can set; `field` names it in
     /// the error.
-    pub fn check_parameter(name: &str, field: &str) -> Result<(), DesignError> {
+    pub fn check_parameter(name: &str, field: &str) -> Result<(), InputError> {
         if PARAMETERS.contains(&name) || name.contains('.') {
             if name.starts_with("direction_deg.") {
                 parse_direction(name, field)?;
             }
             return Ok(());
         }
-        Err(DesignError::invalid(
+        Err(InputError::invalid(
             field,
             format!(
                 "unknown parameter {name:?}: use one of {}, direction_deg.K.PLANE (segment K's \
@@ -204,7 +205,7 @@ impl DesignArgs {
     }
 
     /// Sets parameter `name` (see [`DesignArgs::check_parameter`]) to `value`.
-    pub fn assign(&mut self, name: &str, value: f64) -> Result<(), DesignError> {
+    pub fn assign(&mut self, name: &str, value: f64) -> Result<(), InputError> {
         match name {
             "mn" => self.mn = Some(value),
             "fn" => self.fn_ = Some(value),
@@ -227,9 +228,9 @@ impl DesignArgs {
 
 /// Segment K and the plane's axes (a, b) of `direction_deg.K.PLANE`; `field` names it in the
 /// error.
-fn parse_direction(name: &str, field: &str) -> Result<(usize, usize, usize), DesignError> {
+fn parse_direction(name: &str, field: &str) -> Result<(usize, usize, usize), InputError> {
     let bad = || {
-        DesignError::invalid(
+        InputError::invalid(
             field,
             format!(
                 "{name:?}: expected direction_deg.K.PLANE with K a segment index and PLANE one of xz, yz, xy"
@@ -259,7 +260,7 @@ fn parse_direction(name: &str, field: &str) -> Result<(usize, usize, usize), Des
 
 /// `direction_deg.K.PLANE` at `deg` degrees as a `--set` of segment K's direction: the unit
 /// vector at that angle from the plane's first axis towards its second.
-fn segment_direction(name: &str, deg: f64, field: &str) -> Result<String, DesignError> {
+fn segment_direction(name: &str, deg: f64, field: &str) -> Result<String, InputError> {
     let (k, a, b) = parse_direction(name, field)?;
     let mut d = [0.0; 3];
     d[a] = deg.to_radians().cos();
@@ -315,7 +316,7 @@ pub fn run(cli: Cli) -> Result<()> {
 /// not offer yet), 1 otherwise.
 pub fn exit_code(err: &anyhow::Error) -> i32 {
     let bad_input = err.chain().any(|e| {
-        e.downcast_ref::<DesignError>().is_some()
+        e.downcast_ref::<InputError>().is_some()
             || matches!(
                 e.downcast_ref::<crate::sim::SimError>(),
                 Some(crate::sim::SimError::Design(_) | crate::sim::SimError::Unsupported(_))

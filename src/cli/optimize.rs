@@ -3,7 +3,8 @@
 use super::export::{VerifyModel, write_spec};
 use super::stability::{parse_angles, parse_axes};
 use super::{DesignArgs, Model, design_label, parameter_value};
-use crate::design::{Bound, Design, DesignError, check_count};
+use crate::design::{Bound, Design};
+use crate::error::{InputError, check_count};
 use crate::io::atomic::write_atomic;
 use crate::optimize::checkpoint::FileCheckpoint;
 use crate::optimize::problem::{Evaluator, StabilitySpec, SwimmerProblem};
@@ -104,8 +105,8 @@ pub struct OptimizeArgs {
 }
 
 /// `NAME=LO:HI`.
-fn parse_vary(text: &str) -> Result<Bound, DesignError> {
-    let bad = || DesignError::invalid("--vary", format!("{text:?}: expected NAME=LOWER:UPPER"));
+fn parse_vary(text: &str) -> Result<Bound, InputError> {
+    let bad = || InputError::invalid("--vary", format!("{text:?}: expected NAME=LOWER:UPPER"));
     let (name, range) = text.split_once('=').ok_or_else(bad)?;
     let (lo, hi) = range.split_once(':').ok_or_else(bad)?;
     Ok(Bound {
@@ -147,7 +148,7 @@ fn problem(args: &OptimizeArgs) -> Result<(SwimmerProblem, f64, Design)> {
     check_count("--starts", args.starts, 0, 10_000)?;
     check_count("--searches", args.searches, 1, 100)?;
     if !(args.stability_tolerance > 0.0 && args.stability_tolerance <= 10.0) {
-        bail!(DesignError::range(
+        bail!(InputError::range(
             "--stability-tolerance",
             args.stability_tolerance,
             "(0, 10]"
@@ -155,7 +156,7 @@ fn problem(args: &OptimizeArgs) -> Result<(SwimmerProblem, f64, Design)> {
     }
     if let Some(b) = args.bidirectional {
         if !(b > 0.0 && b <= 2.0) {
-            bail!(DesignError::range("--bidirectional", b, "(0, 2]"));
+            bail!(InputError::range("--bidirectional", b, "(0, 2]"));
         }
     }
     let base = DesignArgs {
@@ -175,7 +176,7 @@ fn problem(args: &OptimizeArgs) -> Result<(SwimmerProblem, f64, Design)> {
         .or(space.coil_max_mt)
         .unwrap_or(DEFAULT_COIL_MAX_MT);
     if !(coil > 0.0 && coil <= 10_000.0) {
-        bail!(DesignError::range("--coil-max-mt", coil, "(0, 10000] mT"));
+        bail!(InputError::range("--coil-max-mt", coil, "(0, 10000] mT"));
     }
     let mut vars = space.vary.clone();
     for v in &args.vary {
@@ -203,7 +204,7 @@ fn problem(args: &OptimizeArgs) -> Result<(SwimmerProblem, f64, Design)> {
         ];
     }
     if vars.len() > 12 {
-        bail!(DesignError::invalid(
+        bail!(InputError::invalid(
             "--vary",
             "at most 12 decision variables"
         ));
@@ -212,7 +213,7 @@ fn problem(args: &OptimizeArgs) -> Result<(SwimmerProblem, f64, Design)> {
         let field = format!("--vary {}", v.name);
         DesignArgs::check_parameter(&v.name, &field)?;
         if !(v.lower.is_finite() && v.upper.is_finite() && v.lower < v.upper) {
-            bail!(DesignError::invalid(
+            bail!(InputError::invalid(
                 field,
                 format!(
                     "bounds {}:{} must be finite with lower < upper",
@@ -221,13 +222,13 @@ fn problem(args: &OptimizeArgs) -> Result<(SwimmerProblem, f64, Design)> {
             ));
         }
         if v.name == "mn" {
-            bail!(DesignError::invalid(
+            bail!(InputError::invalid(
                 field,
                 "vary field_mt instead: the coil limit is on the field"
             ));
         }
         if v.name == "field_mt" && v.upper > coil {
-            bail!(DesignError::range(
+            bail!(InputError::range(
                 format!("{field} upper bound"),
                 v.upper,
                 format!("at most the coil maximum {coil} mT (--coil-max-mt)")
@@ -235,7 +236,7 @@ fn problem(args: &OptimizeArgs) -> Result<(SwimmerProblem, f64, Design)> {
         }
     }
     if !vars.iter().any(|v| v.name == "field_mt") && design.field.amplitude_mt > coil {
-        bail!(DesignError::range(
+        bail!(InputError::range(
             "field.amplitude_mt",
             design.field.amplitude_mt,
             format!("at most the coil maximum {coil} mT (--coil-max-mt)")
@@ -254,7 +255,7 @@ fn problem(args: &OptimizeArgs) -> Result<(SwimmerProblem, f64, Design)> {
     };
     let least = args.starts + 1 + 2 * vars.len() + 1;
     if args.budget < least {
-        bail!(DesignError::range(
+        bail!(InputError::range(
             "--budget",
             args.budget as f64,
             format!(
@@ -284,7 +285,7 @@ fn problem(args: &OptimizeArgs) -> Result<(SwimmerProblem, f64, Design)> {
             let mut x = mid.clone();
             x[i] = bound;
             p.args_at(&x).load().map_err(|e| {
-                DesignError::invalid(format!("--vary {}", v.name), format!("at {bound}: {e:#}"))
+                InputError::invalid(format!("--vary {}", v.name), format!("at {bound}: {e:#}"))
             })?;
         }
     }
@@ -384,7 +385,7 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
     let problem_file = out.join("problem.json");
     if out.join("checkpoint.bin").exists() {
         if !args.resume {
-            bail!(DesignError::invalid(
+            bail!(InputError::invalid(
                 "--out",
                 format!(
                     "{} holds a search: pass --resume to continue it, or choose another --out",
@@ -395,7 +396,7 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
         let before: Value = serde_json::from_slice(&std::fs::read(&problem_file)?)
             .with_context(|| format!("reading {}", problem_file.display()))?;
         if before != described {
-            bail!(DesignError::invalid(
+            bail!(InputError::invalid(
                 "--resume",
                 format!(
                     "{} was searched with other settings: {before}",

@@ -1,7 +1,7 @@
 //! `magswim reverse`: reverse the field during the run and report whether, how fast and how
 //! completely the swimming direction follows.
 use super::{DesignArgs, design_label};
-use crate::design::{DesignError, check_count};
+use crate::error::{InputError, check_count};
 use crate::study::reverse::reverse;
 use anyhow::{Result, bail};
 use clap::Args;
@@ -22,7 +22,7 @@ pub fn run(args: &ReverseArgs) -> Result<()> {
     let cycles = args.cycles.unwrap_or(2 * args.at_cycle);
     check_count("--at-cycle", args.at_cycle, 1, 1000)?;
     if cycles <= args.at_cycle || cycles > 2000 {
-        bail!(DesignError::range(
+        bail!(InputError::range(
             "--cycles",
             cycles as f64,
             "integer in (--at-cycle, 2000]"

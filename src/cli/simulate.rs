@@ -39,7 +39,7 @@ fn trajectory_csv(out: &SimOutcome) -> Result<Vec<u8>> {
 
 pub fn run(args: &SimulateArgs) -> Result<()> {
     if args.cycles == 0 || args.cycles > 100_000 {
-        bail!(crate::design::DesignError::range(
+        bail!(crate::error::InputError::range(
             "--cycles",
             args.cycles as f64,
             "integer in [1, 100000]"
@@ -47,14 +47,14 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     }
     if let Some(n) = args.flow {
         if !(2..=1000).contains(&n) {
-            bail!(crate::design::DesignError::range(
+            bail!(crate::error::InputError::range(
                 "--flow",
                 n as f64,
                 "integer in [2, 1000]"
             ));
         }
         if args.out.is_none() {
-            bail!(crate::design::DesignError::invalid(
+            bail!(crate::error::InputError::invalid(
                 "--flow",
                 "needs --out DIR to write the planes to"
             ));
@@ -62,7 +62,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     }
     let (design, model) = args.common.load()?;
     if args.flow.is_some() && model.name() != "full" {
-        bail!(crate::design::DesignError::invalid(
+        bail!(crate::error::InputError::invalid(
             "--flow",
             "needs --model full (the surrogate does not resolve the flow)"
         ));

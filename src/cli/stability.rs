@@ -1,7 +1,7 @@
 //! `magswim stability`: blpc per cycle after an initial tilt about x, y and z, a map per axis and
 //! a verdict with a stability margin.
 use super::{DesignArgs, design_label};
-use crate::design::{DesignError, check_count};
+use crate::error::{InputError, check_count};
 use crate::io::atomic::OutputDir;
 use crate::plot::{MapData, write_map};
 use crate::study::stability::stability;
@@ -31,16 +31,16 @@ pub struct StabilityArgs {
 }
 
 /// Parses "0:90:15" or "0,30,60" (angles in degrees); `field` names the option in the error.
-pub(super) fn parse_angles(text: &str, field: &str) -> Result<Vec<f64>, DesignError> {
+pub(super) fn parse_angles(text: &str, field: &str) -> Result<Vec<f64>, InputError> {
     let bad = || {
-        DesignError::invalid(
+        InputError::invalid(
             field,
             format!(
                 "{text:?}: expected FROM:TO:STEP (STEP > 0) or a comma list, in [-180, 180] deg"
             ),
         )
     };
-    let nums = |sep: char| -> Result<Vec<f64>, DesignError> {
+    let nums = |sep: char| -> Result<Vec<f64>, InputError> {
         text.split(sep)
             .map(|v| v.trim().parse::<f64>().map_err(|_| bad()))
             .collect()
@@ -68,10 +68,10 @@ pub(super) fn parse_angles(text: &str, field: &str) -> Result<Vec<f64>, DesignEr
 }
 
 /// Parses tilt axes such as "xyz" or "yz"; `field` names the option in the error.
-pub(super) fn parse_axes(text: &str, field: &str) -> Result<Vec<char>, DesignError> {
+pub(super) fn parse_axes(text: &str, field: &str) -> Result<Vec<char>, InputError> {
     let axes: Vec<char> = text.chars().collect();
     if axes.is_empty() || axes.iter().any(|c| !"xyz".contains(*c)) {
-        return Err(DesignError::invalid(
+        return Err(InputError::invalid(
             field,
             format!("{text:?}: use letters from x, y, z"),
         ));
@@ -84,7 +84,7 @@ pub fn run(args: &StabilityArgs) -> Result<()> {
     let axes = parse_axes(&args.axes, "--axes")?;
     check_count("--cycles", args.cycles, 1, 1000)?;
     if !(args.tolerance > 0.0 && args.tolerance <= 10.0) {
-        bail!(DesignError::range("--tolerance", args.tolerance, "(0, 10]"));
+        bail!(InputError::range("--tolerance", args.tolerance, "(0, 10]"));
     }
     let (design, model) = args.common.load()?;
     let start = std::time::Instant::now();

@@ -1,6 +1,6 @@
 //! `magswim sweep` and `magswim merge`: parametric sweeps, whole or sharded, and joining shards.
 use super::Model;
-use crate::design::{DesignError, check_count};
+use crate::error::{InputError, check_count};
 use crate::sweep::merge::merge;
 use crate::sweep::plan::Plan;
 use crate::sweep::run::run_sweep;
@@ -34,9 +34,9 @@ pub struct SweepArgs {
 
 /// Parses "K/N" with 0 <= K < N, or the `SLURM_ARRAY_TASK_ID`/`SLURM_ARRAY_TASK_COUNT` pair when
 /// the value is "slurm".
-fn parse_shard(text: &str) -> Result<(usize, usize), DesignError> {
+fn parse_shard(text: &str) -> Result<(usize, usize), InputError> {
     let bad = || {
-        DesignError::invalid(
+        InputError::invalid(
             "--shard",
             format!("{text:?}: expected K/N with 0 <= K < N, or \"slurm\""),
         )

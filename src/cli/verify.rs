@@ -1,7 +1,7 @@
 //! `magswim verify`: rerun designs, or the best points of a sweep, on both models and report
 //! how far the surrogate can be trusted.
 use super::{DesignArgs, Model};
-use crate::design::{DesignError, check_count};
+use crate::error::{InputError, check_count};
 use crate::io::atomic::OutputDir;
 use crate::plot::write_parity;
 use crate::study::verify::verify;
@@ -91,7 +91,7 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
         }
     }
     if cases.is_empty() {
-        bail!(DesignError::invalid(
+        bail!(InputError::invalid(
             "targets",
             "no swimming (steady or unsteady) point to verify in the given sweeps"
         ));

@@ -1,5 +1,5 @@
 //! The driving field protocol: a uniform, time-varying field B(t).
-use super::{DesignError, check_range};
+use crate::error::{InputError, check_range};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -44,10 +44,10 @@ pub struct FieldSpec {
     pub bias_mt: Option<[f64; 3]>,
 }
 
-fn direction(v: [f64; 3], field: &str) -> Result<Vector3<f64>, DesignError> {
+fn direction(v: [f64; 3], field: &str) -> Result<Vector3<f64>, InputError> {
     let v = Vector3::from(v);
     if !v.iter().all(|c| c.is_finite()) || v.norm() < 1e-12 {
-        return Err(DesignError::invalid(
+        return Err(InputError::invalid(
             field,
             "must be a finite, non-zero 3-vector",
         ));
@@ -68,22 +68,22 @@ fn perpendicular(a: &Vector3<f64>, hint: Option<Vector3<f64>>) -> Vector3<f64> {
 
 impl FieldSpec {
     /// Checks the fields that the kind needs and their ranges.
-    pub fn validate(&self) -> Result<(), DesignError> {
+    pub fn validate(&self) -> Result<(), InputError> {
         check_range("field.amplitude_mt", self.amplitude_mt, 0.0, 1e4, true)?;
         check_range("field.frequency_hz", self.frequency_hz, 0.0, 1e6, false)?;
         let a = direction(self.axis, "field.axis")?;
         if let Some(b) = self.bias_mt
             && !b.iter().all(|c| c.is_finite())
         {
-            return Err(DesignError::invalid("field.bias_mt", "must be finite [mT]"));
+            return Err(InputError::invalid("field.bias_mt", "must be finite [mT]"));
         }
         match self.kind {
             FieldKind::Rotating => {
                 match self.sense {
                     Some(1) | Some(-1) => {}
-                    Some(s) => return Err(DesignError::range("field.sense", s as f64, "+1 or -1")),
+                    Some(s) => return Err(InputError::range("field.sense", s as f64, "+1 or -1")),
                     None => {
-                        return Err(DesignError::Missing {
+                        return Err(InputError::Missing {
                             field: "field.sense".into(),
                             context: " for kind = \"rotating\" (+1 or -1)".into(),
                         });
@@ -92,7 +92,7 @@ impl FieldSpec {
                 if let Some(s) = self.start_direction {
                     let s = direction(s, "field.start_direction")?;
                     if (s - a * a.dot(&s)).norm() < 1e-6 {
-                        return Err(DesignError::invalid(
+                        return Err(InputError::invalid(
                             "field.start_direction",
                             "must not be parallel to field.axis",
                         ));
@@ -100,18 +100,18 @@ impl FieldSpec {
                 }
             }
             FieldKind::DirectedOscillation => {
-                let p = self.swing_direction.ok_or_else(|| DesignError::Missing {
+                let p = self.swing_direction.ok_or_else(|| InputError::Missing {
                     field: "field.swing_direction".into(),
                     context: " for kind = \"directed_oscillation\"".into(),
                 })?;
                 let p = direction(p, "field.swing_direction")?;
                 if (p - a * a.dot(&p)).norm() < 1e-6 {
-                    return Err(DesignError::invalid(
+                    return Err(InputError::invalid(
                         "field.swing_direction",
                         "must not be parallel to field.axis",
                     ));
                 }
-                let h = self.half_angle_deg.ok_or_else(|| DesignError::Missing {
+                let h = self.half_angle_deg.ok_or_else(|| InputError::Missing {
                     field: "field.half_angle_deg".into(),
                     context: " for kind = \"directed_oscillation\" (0, 180]".into(),
                 })?;

@@ -1,5 +1,6 @@
 //! Remanent magnetization profiles along the body, in the body (material) frame.
-use super::{DesignError, Outline, check_range};
+use super::Outline;
+use crate::error::{InputError, check_range};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -70,10 +71,10 @@ fn one() -> f64 {
     1.0
 }
 
-fn unit(v: [f64; 3], field: &str) -> Result<Vector3<f64>, DesignError> {
+fn unit(v: [f64; 3], field: &str) -> Result<Vector3<f64>, InputError> {
     let v = Vector3::from(v);
     if !v.iter().all(|c| c.is_finite()) || v.norm() < 1e-12 {
-        return Err(DesignError::invalid(
+        return Err(InputError::invalid(
             field,
             "must be a finite, non-zero 3-vector in the body frame",
         ));
@@ -89,11 +90,11 @@ impl Segment {
 
 impl Magnetization {
     /// Checks lengths, directions and magnitudes.
-    pub fn validate(&self, outline: Outline) -> Result<(), DesignError> {
+    pub fn validate(&self, outline: Outline) -> Result<(), InputError> {
         match self {
             Magnetization::Segments { segments } => {
                 if segments.is_empty() {
-                    return Err(DesignError::Missing {
+                    return Err(InputError::Missing {
                         field: "magnetization.segments".into(),
                         context: " (at least one segment)".into(),
                     });
@@ -113,14 +114,14 @@ impl Magnetization {
                         && outline != Outline::Finger
                         && parts.iter().any(|p| *p != Part::Base)
                     {
-                        return Err(DesignError::invalid(
+                        return Err(InputError::invalid(
                             f("parts"),
                             "flaps exist only for outline = \"finger\"; allowed [\"base\"]",
                         ));
                     }
                 }
                 if (total - 1.0).abs() > 1e-9 {
-                    return Err(DesignError::range(
+                    return Err(InputError::range(
                         "magnetization.segments[*].length (sum)",
                         total,
                         "must add up to 1 (fractions of L)",
@@ -131,7 +132,7 @@ impl Magnetization {
                 let a = unit(h.from, "magnetization.from")?;
                 let b = unit(h.to, "magnetization.to")?;
                 if (b - a * a.dot(&b)).norm() < 1e-6 {
-                    return Err(DesignError::invalid(
+                    return Err(InputError::invalid(
                         "magnetization.to",
                         "must not be parallel to magnetization.from",
                     ));
@@ -185,7 +186,7 @@ impl Magnetization {
 
     /// Rescales the magnetized part to `fraction` of L keeping the layout: magnetized segments
     /// grow by one common factor and passive ones shrink by another, in place and in order.
-    pub fn set_magnetized_fraction(&mut self, fraction: f64) -> Result<(), DesignError> {
+    pub fn set_magnetized_fraction(&mut self, fraction: f64) -> Result<(), InputError> {
         check_range("--l0-over-l", fraction, 0.0, 1.0, true)?;
         let current = self.magnetized_fraction();
         match self {
@@ -203,7 +204,7 @@ impl Magnetization {
                     if count == 0 {
                         if target > 0.0 {
                             let what = if magnetized { "magnetized" } else { "passive" };
-                            return Err(DesignError::invalid(
+                            return Err(InputError::invalid(
                                 "--l0-over-l",
                                 format!(
                                     "the profile has no {what} segment to grow; add one (it may have length 0)"

@@ -3,17 +3,15 @@
 //! A [`Design`] holds physics only, in the units of the design file (mm, kPa, kA/m, mT, Pa·s, Hz);
 //! accessors return SI. Numerical settings belong to the models, not here. Body frame: x along the
 //! body (from its rear end x = 0 to its front x = L), y across the width, z normal to the film.
-mod error;
 mod field_spec;
 mod magnetization;
 mod nondim;
 
-pub use error::DesignError;
-pub(crate) use error::{check_count, check_range};
 pub use field_spec::{FieldKind, FieldSpec};
 pub use magnetization::{Harmonic, Magnetization, Part, Segment};
 pub use nondim::NonDim;
 
+use crate::error::{InputError, check_range};
 use serde::{Deserialize, Serialize};
 
 /// A complete swimmer description, as read from a design file.
@@ -177,7 +175,7 @@ impl Design {
     }
 
     /// Checks every field against its allowed range; the error names the field.
-    pub fn validate(&self) -> Result<(), DesignError> {
+    pub fn validate(&self) -> Result<(), InputError> {
         let g = &self.geometry;
         check_range("geometry.length_mm", g.length_mm, 0.0, 1e3, false)?;
         check_range("geometry.width_mm", g.width_mm, 0.0, 1e3, false)?;
@@ -190,7 +188,7 @@ impl Design {
         )?;
         match (g.outline, &g.finger) {
             (Outline::Finger, None) => {
-                return Err(DesignError::Missing {
+                return Err(InputError::Missing {
                     field: "geometry.finger".into(),
                     context: " for outline = \"finger\" (base_length in (0,1), gap in [0,0.3))"
                         .into(),
@@ -205,7 +203,7 @@ impl Design {
                     false,
                 )?;
                 if f.base_length >= 1.0 {
-                    return Err(DesignError::range(
+                    return Err(InputError::range(
                         "geometry.finger.base_length",
                         f.base_length,
                         "(0, 1)",
@@ -213,11 +211,11 @@ impl Design {
                 }
                 check_range("geometry.finger.gap", f.gap, 0.0, 0.3, true)?;
                 if f.gap >= 0.3 {
-                    return Err(DesignError::range("geometry.finger.gap", f.gap, "[0, 0.3)"));
+                    return Err(InputError::range("geometry.finger.gap", f.gap, "[0, 0.3)"));
                 }
             }
             (_, Some(_)) => {
-                return Err(DesignError::invalid(
+                return Err(InputError::invalid(
                     "geometry.finger",
                     "only allowed with outline = \"finger\"",
                 ));

@@ -1,7 +1,8 @@
 //! The paper's non-dimensional numbers and the overrides that target them.
 //!
 //! L̄ = √(L W);  Mn = 12 B M L̄ L0 / (E h²);  Fn = 12 μ L̄³ f / (E h³);  blpc = c / (L̄ f).
-use super::{Design, DesignError, check_range};
+use super::Design;
+use crate::error::{InputError, check_range};
 
 /// Non-dimensional numbers of a design.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -57,7 +58,7 @@ impl Design {
     }
 
     /// Sets the field amplitude so that Mn = `mn`, all else fixed.
-    pub fn set_mn(&mut self, mn: f64) -> Result<(), DesignError> {
+    pub fn set_mn(&mut self, mn: f64) -> Result<(), InputError> {
         check_range("--mn", mn, 0.0, 1e6, true)?;
         let per_tesla = {
             let (e, h) = (self.youngs_modulus(), self.thickness());
@@ -69,7 +70,7 @@ impl Design {
                 self.field.amplitude_mt = 0.0;
                 return Ok(());
             }
-            return Err(DesignError::invalid(
+            return Err(InputError::invalid(
                 "--mn",
                 "the design has no magnetized material (L0 = 0 or M = 0), so Mn is 0 at any field",
             ));
@@ -79,7 +80,7 @@ impl Design {
     }
 
     /// Sets the viscosity so that Fn = `fn_`, all else fixed.
-    pub fn set_fn(&mut self, fn_: f64) -> Result<(), DesignError> {
+    pub fn set_fn(&mut self, fn_: f64) -> Result<(), InputError> {
         check_range("--fn", fn_, 0.0, 1e9, false)?;
         let (e, h) = (self.youngs_modulus(), self.thickness());
         self.fluid.viscosity_pa_s =
@@ -88,7 +89,7 @@ impl Design {
     }
 
     /// Sets L/W at fixed film area L·W (so L̄ is unchanged), as the paper varies it.
-    pub fn set_aspect_ratio(&mut self, ratio: f64) -> Result<(), DesignError> {
+    pub fn set_aspect_ratio(&mut self, ratio: f64) -> Result<(), InputError> {
         check_range("--aspect-ratio", ratio, 0.0, 1e3, false)?;
         let area = self.geometry.length_mm * self.geometry.width_mm;
         self.geometry.length_mm = (area * ratio).sqrt();
@@ -97,7 +98,7 @@ impl Design {
     }
 
     /// Sets the magnetized fraction L0/L keeping the profile's layout.
-    pub fn set_l0_over_l(&mut self, fraction: f64) -> Result<(), DesignError> {
+    pub fn set_l0_over_l(&mut self, fraction: f64) -> Result<(), InputError> {
         self.magnetization.set_magnetized_fraction(fraction)
     }
 }

@@ -1,7 +1,8 @@
 //! Reading design files: presets from models/, `--set` overrides, and validation.
 //!
 //! Order of precedence: model preset < design file < `--set path=value`. Nothing is written.
-use crate::design::{Design, DesignError};
+use crate::design::Design;
+use crate::error::InputError;
 use std::path::{Path, PathBuf};
 use toml::{Table, Value};
 
@@ -22,7 +23,7 @@ pub fn model_dirs(near: Option<&Path>) -> Vec<PathBuf> {
 }
 
 /// Reads `models/<rel>` from the first directory of [`model_dirs`] that has it.
-pub fn read_model(rel: &str, near: Option<&Path>) -> Result<(PathBuf, Table), DesignError> {
+pub fn read_model(rel: &str, near: Option<&Path>) -> Result<(PathBuf, Table), InputError> {
     for dir in model_dirs(near) {
         let path = dir.join(rel);
         if path.is_file() {
@@ -30,26 +31,26 @@ pub fn read_model(rel: &str, near: Option<&Path>) -> Result<(PathBuf, Table), De
             return Ok((path, table));
         }
     }
-    Err(DesignError::invalid(
+    Err(InputError::invalid(
         format!("models/{rel}"),
         "not found next to the design, in ./models or in $MAGSWIM_MODELS",
     ))
 }
 
 /// Parses a TOML file into a table.
-pub fn read_table(path: &Path) -> Result<Table, DesignError> {
-    let text = std::fs::read_to_string(path).map_err(|source| DesignError::Io {
+pub fn read_table(path: &Path) -> Result<Table, InputError> {
+    let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
         path: path.display().to_string(),
         source,
     })?;
-    text.parse::<Table>().map_err(|e| DesignError::Parse {
+    text.parse::<Table>().map_err(|e| InputError::Parse {
         path: path.display().to_string(),
         message: e.to_string(),
     })
 }
 
 /// Replaces a `preset = "name"` table by models/<dir>/<name>.toml merged under its own keys.
-fn resolve_preset(table: &mut Table, key: &str, dir: &str, near: &Path) -> Result<(), DesignError> {
+fn resolve_preset(table: &mut Table, key: &str, dir: &str, near: &Path) -> Result<(), InputError> {
     let Some(Value::Table(own)) = table.get(key) else {
         return Ok(());
     };
@@ -57,7 +58,7 @@ fn resolve_preset(table: &mut Table, key: &str, dir: &str, near: &Path) -> Resul
         return Ok(());
     };
     let name = name.as_str().ok_or_else(|| {
-        DesignError::invalid(
+        InputError::invalid(
             format!("{key}.preset"),
             "must be a string naming a file in models/",
         )
@@ -81,9 +82,9 @@ fn parse_value(text: &str) -> Value {
 }
 
 /// Applies `path.in.file=value` to a TOML table; numeric path parts index arrays.
-pub fn apply_set(table: &mut Table, assignment: &str) -> Result<(), DesignError> {
+pub fn apply_set(table: &mut Table, assignment: &str) -> Result<(), InputError> {
     let (path, value) = assignment.split_once('=').ok_or_else(|| {
-        DesignError::invalid(
+        InputError::invalid(
             "--set",
             format!("expected path.in.file=value, got {assignment:?}"),
         )
@@ -91,7 +92,7 @@ pub fn apply_set(table: &mut Table, assignment: &str) -> Result<(), DesignError>
     let path = path.trim();
     let keys: Vec<&str> = path.split('.').collect();
     if keys.iter().any(|k| k.is_empty()) {
-        return Err(DesignError::invalid(
+        return Err(InputError::invalid(
             "--set",
             format!("empty key in {path:?}"),
         ));
@@ -106,7 +107,7 @@ pub fn apply_set(table: &mut Table, assignment: &str) -> Result<(), DesignError>
             Value::Table(t) => t,
             Value::Array(a) => return set_in_array(a, &keys, path, parse_value(value.trim())),
             _ => {
-                return Err(DesignError::invalid(
+                return Err(InputError::invalid(
                     path,
                     format!("{key:?} is not a table"),
                 ));
@@ -123,15 +124,15 @@ fn set_in_array(
     keys: &[&str],
     path: &str,
     value: Value,
-) -> Result<(), DesignError> {
+) -> Result<(), InputError> {
     let at = keys
         .iter()
         .position(|k| k.parse::<usize>().is_ok())
-        .ok_or_else(|| DesignError::invalid(path, "an array needs a numeric index"))?;
+        .ok_or_else(|| InputError::invalid(path, "an array needs a numeric index"))?;
     let idx: usize = keys[at].parse().expect("checked above");
     let len = array.len();
     let slot = array.get_mut(idx).ok_or_else(|| {
-        DesignError::range(path, idx as f64, format!("array index in [0, {len})"))
+        InputError::range(path, idx as f64, format!("array index in [0, {len})"))
     })?;
     let rest = &keys[at + 1..];
     match (slot, rest.is_empty()) {
@@ -141,7 +142,7 @@ fn set_in_array(
             apply_set(t, &format!("{sub}={}", value))?;
         }
         _ => {
-            return Err(DesignError::invalid(
+            return Err(InputError::invalid(
                 path,
                 "indexes into a non-table element",
             ));
@@ -157,20 +158,20 @@ pub fn load_settings<T: serde::de::DeserializeOwned>(
     prefix: &str,
     near: Option<&Path>,
     sets: &[String],
-) -> Result<T, DesignError> {
+) -> Result<T, InputError> {
     let (path, mut table) = read_model(file, near)?;
     table.remove("source");
     for s in sets {
         apply_set(&mut table, s)?;
     }
-    serde_path_to_error::deserialize(Value::Table(table)).map_err(|e| DesignError::Parse {
+    serde_path_to_error::deserialize(Value::Table(table)).map_err(|e| InputError::Parse {
         path: format!("{}: {prefix}.{}", path.display(), e.path()),
         message: e.into_inner().to_string(),
     })
 }
 
 /// Loads a design: presets, then `--set` overrides, then deserialization and validation.
-pub fn load_design(path: &Path, sets: &[String]) -> Result<Design, DesignError> {
+pub fn load_design(path: &Path, sets: &[String]) -> Result<Design, InputError> {
     let mut table = read_table(path)?;
     resolve_preset(&mut table, "material", "materials", path)?;
     resolve_preset(&mut table, "fluid", "fluids", path)?;
@@ -181,10 +182,10 @@ pub fn load_design(path: &Path, sets: &[String]) -> Result<Design, DesignError> 
 }
 
 /// Deserializes and validates a design table; errors name the field path.
-pub fn design_from_table(table: Table, origin: &str) -> Result<Design, DesignError> {
+pub fn design_from_table(table: Table, origin: &str) -> Result<Design, InputError> {
     let design: Design = serde_path_to_error::deserialize(Value::Table(table)).map_err(|e| {
         let at = e.path().to_string();
-        DesignError::Parse {
+        InputError::Parse {
             path: if at == "." {
                 origin.to_string()
             } else {

@@ -1,7 +1,7 @@
 //! Numerical and drag settings of the surrogate, read from models/surrogate.toml.
 //!
 //! `--set surrogate.<key>=value` overrides any of them (e.g. `surrogate.drag.broadside_factor=1.2`).
-use crate::design::{DesignError, check_count, check_range};
+use crate::error::{InputError, check_count, check_range};
 use crate::io::design_file::load_settings;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -65,14 +65,14 @@ pub struct DragSettings {
 impl RodSettings {
     /// Loads models/surrogate.toml (searched as for other models) and applies `surrogate.*`
     /// overrides.
-    pub fn load(near: Option<&Path>, sets: &[String]) -> Result<Self, DesignError> {
+    pub fn load(near: Option<&Path>, sets: &[String]) -> Result<Self, InputError> {
         let settings: RodSettings = load_settings("surrogate.toml", "surrogate", near, sets)?;
         settings.validate()?;
         Ok(settings)
     }
 
     /// Checks every knob against its allowed range.
-    pub fn validate(&self) -> Result<(), DesignError> {
+    pub fn validate(&self) -> Result<(), InputError> {
         check_count(
             "surrogate.segments_per_length",
             self.segments_per_length,

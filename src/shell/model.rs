@@ -31,7 +31,7 @@ impl ShellModel {
     /// The mesh of `design` at the configured element size.
     pub fn mesh(&self, design: &Design) -> Result<ShellMesh, SimError> {
         mesh_design(design, self.settings.element_size_over_l * design.length()).map_err(|e| {
-            SimError::Design(crate::design::DesignError::invalid(
+            SimError::Design(crate::error::InputError::invalid(
                 "full.element_size_over_l",
                 e.to_string(),
             ))

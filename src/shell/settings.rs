@@ -1,5 +1,5 @@
 //! Numerical settings of the full model, read from models/full.toml (`--set full.<key>=value`).
-use crate::design::{DesignError, check_count, check_range};
+use crate::error::{InputError, check_count, check_range};
 use crate::io::design_file::load_settings;
 use crate::sim::metrics::Thresholds;
 use serde::{Deserialize, Serialize};
@@ -64,7 +64,7 @@ pub enum Bending {
 
 impl ShellSettings {
     /// Loads models/full.toml (searched as for other models) with `full.*` overrides.
-    pub fn load(near: Option<&Path>, sets: &[String]) -> Result<Self, DesignError> {
+    pub fn load(near: Option<&Path>, sets: &[String]) -> Result<Self, InputError> {
         let s: ShellSettings = load_settings("full.toml", "full", near, sets)?;
         check_range(
             "full.element_size_over_l",

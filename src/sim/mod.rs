@@ -6,7 +6,8 @@ pub mod metrics;
 pub mod report;
 
 use crate::design::FieldSpec;
-use crate::design::{Design, DesignError};
+use crate::design::Design;
+use crate::error::InputError;
 use crate::io::vtk::PolyData;
 use nalgebra::{Matrix6, Rotation3, Vector3};
 use serde::Serialize;
@@ -200,7 +201,7 @@ pub struct DeformOutcome {
 #[non_exhaustive]
 pub enum SimError {
     #[error(transparent)]
-    Design(#[from] DesignError),
+    Design(#[from] InputError),
     #[error("model setup failed: {0}")]
     Setup(String),
     #[error("not available: {0}")]

@@ -13,7 +13,7 @@
 //! ```
 //! The points are the Cartesian product of the axes, numbered with the last axis fastest.
 use crate::cli::{DesignArgs, Model};
-use crate::design::{DesignError, check_count};
+use crate::error::{InputError, check_count};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -70,18 +70,18 @@ pub struct Plan {
 impl Plan {
     /// Reads and checks a plan file: names, ranges, and that every point's design loads on
     /// `model` (so that bad values fail before any point runs).
-    pub fn load(path: &Path, model: Model) -> Result<Plan, DesignError> {
-        let text = std::fs::read_to_string(path).map_err(|source| DesignError::Io {
+    pub fn load(path: &Path, model: Model) -> Result<Plan, InputError> {
+        let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
             path: path.display().to_string(),
             source,
         })?;
-        let file: PlanFile = toml::from_str(&text).map_err(|e| DesignError::Parse {
+        let file: PlanFile = toml::from_str(&text).map_err(|e| InputError::Parse {
             path: path.display().to_string(),
             message: e.to_string(),
         })?;
         check_count("cycles", file.cycles, 1, 100_000)?;
         if file.axes.is_empty() {
-            return Err(DesignError::invalid(
+            return Err(InputError::invalid(
                 "axes",
                 "needs at least one [[axes]] entry",
             ));
@@ -91,7 +91,7 @@ impl Plan {
             let field = format!("axes[{k}] ({})", a.name);
             DesignArgs::check_parameter(&a.name, &format!("{field}.name"))?;
             if axes.iter().any(|(n, _): &(String, Vec<f64>)| *n == a.name) {
-                return Err(DesignError::invalid(
+                return Err(InputError::invalid(
                     format!("{field}.name"),
                     "appears twice",
                 ));
@@ -100,7 +100,7 @@ impl Plan {
                 (Some(v), None) => v.clone(),
                 (None, Some(r)) => {
                     if r.steps == 0 || !(r.from.is_finite() && r.to.is_finite()) {
-                        return Err(DesignError::invalid(
+                        return Err(InputError::invalid(
                             format!("{field}.range"),
                             "needs finite from, to and steps >= 1 (steps = 1 gives `from` only)",
                         ));
@@ -116,17 +116,17 @@ impl Plan {
                         .collect()
                 }
                 _ => {
-                    return Err(DesignError::invalid(
+                    return Err(InputError::invalid(
                         field,
                         "give exactly one of `values` or `range`",
                     ));
                 }
             };
             if values.is_empty() {
-                return Err(DesignError::invalid(format!("{field}.values"), "is empty"));
+                return Err(InputError::invalid(format!("{field}.values"), "is empty"));
             }
             if let Some(v) = values.iter().find(|v| !v.is_finite()) {
-                return Err(DesignError::range(
+                return Err(InputError::range(
                     format!("{field}.values"),
                     *v,
                     "finite numbers",
@@ -135,7 +135,7 @@ impl Plan {
             axes.push((a.name.clone(), values));
         }
         if axes.iter().any(|(n, _)| n == "mn") && axes.iter().any(|(n, _)| n == "field_mt") {
-            return Err(DesignError::invalid(
+            return Err(InputError::invalid(
                 "axes",
                 "mn and field_mt both set the field amplitude: vary one",
             ));
@@ -151,7 +151,7 @@ impl Plan {
         };
         for id in 0..plan.len() {
             plan.args(id, model).load().map_err(|e| {
-                DesignError::invalid(
+                InputError::invalid(
                     format!("point {id} ({})", plan.describe(id)),
                     format!("{e:#}"),
                 )

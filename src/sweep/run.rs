@@ -6,7 +6,7 @@
 //! sorted by point, written atomically). `--resume` re-reads rows.csv, drops a torn last line left
 //! by a kill, and runs only the points it lacks.
 use crate::cli::{Model, design_label};
-use crate::design::DesignError;
+use crate::error::InputError;
 use crate::io::atomic::write_atomic;
 use crate::sim::report::RESULT_FIELDS;
 use crate::sim::{RunOptions, run_summary};
@@ -54,13 +54,13 @@ impl Manifest {
 
 /// Index of column `name` in `header`, or of `set_<name>` (a swept input); `field` names the
 /// option in the error.
-pub fn column(header: &[String], name: &str, field: &str) -> Result<usize, DesignError> {
+pub fn column(header: &[String], name: &str, field: &str) -> Result<usize, InputError> {
     header
         .iter()
         .position(|h| h == name)
         .or_else(|| header.iter().position(|h| *h == format!("set_{name}")))
         .ok_or_else(|| {
-            DesignError::invalid(
+            InputError::invalid(
                 field,
                 format!(
                     "no column {name:?} in the CSV; allowed: {}",
@@ -164,7 +164,7 @@ pub fn run_sweep(
     let mut done = BTreeSet::new();
     if out.join("manifest.json").is_file() {
         if !resume {
-            bail!(crate::design::DesignError::invalid(
+            bail!(crate::error::InputError::invalid(
                 "--out",
                 format!(
                     "{} already holds a sweep: pass --resume to continue it, or choose another directory",
@@ -178,7 +178,7 @@ pub fn run_sweep(
             ..old
         }) != manifest
         {
-            bail!(crate::design::DesignError::invalid(
+            bail!(crate::error::InputError::invalid(
                 "--resume",
                 format!(
                     "{} holds a different sweep (plan, model, shard or columns differ)",

@@ -1,10 +1,13 @@
-//! Errors in design files and requested overrides.
+//! Bad input: design files, model settings, plans, flags and requests that cannot be used.
+//!
+//! Every variant names the offending field; the command line exits with code 2 on any of them.
 use thiserror::Error;
 
-/// A design that cannot be built: every variant names the offending field.
+/// Input that cannot be used: every variant names the offending field (and, for numbers, the
+/// allowed range).
 #[derive(Debug, Error)]
 #[non_exhaustive]
-pub enum DesignError {
+pub enum InputError {
     #[error("{field} = {value} is out of range: allowed {allowed}")]
     OutOfRange {
         field: String,
@@ -25,35 +28,34 @@ pub enum DesignError {
     },
 }
 
-impl DesignError {
+impl InputError {
     /// Out-of-range error for a numeric field.
     pub fn range(field: impl Into<String>, value: f64, allowed: impl Into<String>) -> Self {
-        DesignError::OutOfRange {
+        InputError::OutOfRange {
             field: field.into(),
             value: format!("{value}"),
             allowed: allowed.into(),
         }
     }
     pub fn invalid(field: impl Into<String>, message: impl Into<String>) -> Self {
-        DesignError::Invalid {
+        InputError::Invalid {
             field: field.into(),
             message: message.into(),
         }
     }
 }
 
-/// Checks `lo < value <= hi` style bounds with a message naming the field.
 /// Checks that the count `value` of `field` lies in [lo, hi].
-pub(crate) fn check_count(
+pub fn check_count(
     field: &str,
     value: usize,
     lo: usize,
     hi: usize,
-) -> Result<(), DesignError> {
+) -> Result<(), InputError> {
     if (lo..=hi).contains(&value) {
         Ok(())
     } else {
-        Err(DesignError::range(
+        Err(InputError::range(
             field,
             value as f64,
             format!("integer in [{lo}, {hi}]"),
@@ -61,13 +63,15 @@ pub(crate) fn check_count(
     }
 }
 
-pub(crate) fn check_range(
+/// Checks that `value` is finite and lies in (lo, hi] (or [lo, hi] when `lo_inclusive`), with a
+/// message naming the field and the range.
+pub fn check_range(
     field: &str,
     value: f64,
     lo: f64,
     hi: f64,
     lo_inclusive: bool,
-) -> Result<(), DesignError> {
+) -> Result<(), InputError> {
     let above = if lo_inclusive {
         value >= lo
     } else {
@@ -82,7 +86,7 @@ pub(crate) fn check_range(
     } else {
         format!("{hi}]")
     };
-    Err(DesignError::range(
+    Err(InputError::range(
         field,
         value,
         format!("{open}{lo}, {hi_s}"),
