@@ -4,12 +4,14 @@
 //!
 //! Run: `cargo bench --bench optimize`.
 use criterion::{Criterion, criterion_group, criterion_main};
-use magswim::cli::{DesignArgs, Model};
 use magswim::design::Bound;
+use magswim::model::ModelKind;
+use magswim::params::Parameter;
 use magswim::optimize::problem::{Evaluator, StabilitySpec, SwimmerProblem};
 use magswim::optimize::qp::{LocalModel, trust_step};
 use magswim::optimize::search;
 use magswim::optimize::solver::{Objective, Settings, TrustRegion};
+use magswim::setup::Setup;
 use std::path::PathBuf;
 
 fn problem() -> SwimmerProblem {
@@ -18,17 +20,24 @@ fn problem() -> SwimmerProblem {
         lower,
         upper,
     };
+    let variables = vec![
+        bound("l0_over_l", 0.1, 1.0),
+        bound("aspect_ratio", 1.0, 8.0),
+        bound("field_mt", 2.0, 20.0),
+    ];
     SwimmerProblem {
-        base: DesignArgs::new(
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("designs/carangiform.toml"),
-            Model::Surrogate,
-        ),
-        variables: vec![
-            bound("l0_over_l", 0.1, 1.0),
-            bound("aspect_ratio", 1.0, 8.0),
-            bound("field_mt", 2.0, 20.0),
-        ],
-        model: Model::Surrogate,
+        base: Setup::load(
+            &PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("designs/carangiform.toml"),
+            &[],
+            &[ModelKind::Surrogate],
+        )
+        .unwrap(),
+        parameters: variables
+            .iter()
+            .map(|v| Parameter::parse(&v.name, "bench").unwrap())
+            .collect(),
+        variables,
+        model: ModelKind::Surrogate,
         cycles: 5,
         stability: Some(StabilitySpec {
             axes: vec!['y', 'z'],
@@ -50,6 +59,12 @@ fn optimize(c: &mut Criterion) {
         b.iter(|| trust_step(&model, &[-0.2; 3], &[0.2; 3], 10.0).unwrap())
     });
     let p = problem();
+    // Everything an evaluation does besides stepping: the design and model of the point, from
+    // the loaded setup in memory. Before the setup (a --set text round trip and four file reads
+    // per point) this took 86.6 µs on the 2-core VM.
+    c.bench_function("evaluation_overhead_design_and_model", |b| {
+        b.iter(|| p.setup_at(&[0.55, 1.0, 20.0]).resolve(ModelKind::Surrogate).unwrap())
+    });
     let mut g = c.benchmark_group("optimize");
     g.sample_size(10);
     g.bench_function("evaluation_carangiform_with_stability", |b| {

@@ -3,7 +3,7 @@
 //!
 //! Run: `cargo bench --bench sweep`.
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use magswim::cli::Model;
+use magswim::model::ModelKind;
 use magswim::sweep::plan::Plan;
 use magswim::sweep::run::run_sweep;
 use std::path::PathBuf;
@@ -21,7 +21,7 @@ fn sweep(c: &mut Criterion) {
         ),
     )
     .unwrap();
-    let plan = Plan::load(&plan_path, Model::Surrogate).unwrap();
+    let plan = Plan::load(&plan_path, &[ModelKind::Surrogate], &[]).unwrap();
     let mut g = c.benchmark_group("sweep_24_points_carangiform");
     g.sample_size(10)
         .throughput(Throughput::Elements(plan.len() as u64));
@@ -35,7 +35,7 @@ fn sweep(c: &mut Criterion) {
             b.iter(|| {
                 run += 1;
                 let out = dir.path().join(format!("run{run}"));
-                pool.install(|| run_sweep(&plan, Model::Surrogate, &out, (0, 1), false).unwrap())
+                pool.install(|| run_sweep(&plan, ModelKind::Surrogate, &out, (0, 1), false).unwrap())
             })
         });
     }

@@ -2,9 +2,15 @@
 //! design file, the film outline for the laser cutter (SVG and DXF, in mm), and a sheet (JSON
 //! and Markdown) with the magnetization plan, field protocol, material, fluid and predictions.
 use crate::design::{Design, Magnetization};
-use crate::shell::mesh::ShellMesh;
+use crate::error::InputError;
+use crate::io::atomic::OutputDir;
+use crate::setup::Setup;
+use crate::shell::mesh::{ShellMesh, mesh_design};
+use anyhow::Result;
+use serde_json::{Value, json};
 use std::collections::HashMap;
 use std::fmt::Write as _;
+use std::path::PathBuf;
 
 /// Closed boundary loops of the film (reference plane, mm), from the mesh edges that belong to
 /// a single triangle. The outer outline and any internal cut-outs each give one loop.
@@ -147,4 +153,121 @@ pub fn magnetization_plan(design: &Design) -> Vec<String> {
                 .unwrap_or(design.material.remanent_magnetization_ka_per_m)
         )],
     }
+}
+
+/// Writes the specification of the design of `setup` into `out` (design.toml, outline.svg,
+/// outline.dxf, spec.json, spec.md), with `predictions` (run summaries of `cycles` cycles by
+/// model name, from [`crate::study::verify::predict`]); `extra` entries are added to spec.json
+/// (and listed in spec.md). Returns the directory and the surrogate blpc.
+pub fn write_spec(
+    setup: &Setup,
+    predictions: serde_json::Map<String, Value>,
+    cycles: usize,
+    extra: serde_json::Map<String, Value>,
+    out: &std::path::Path,
+) -> Result<(PathBuf, f64)> {
+    let design = setup.design()?;
+    let mesh = mesh_design(&design, 0.02 * design.length())
+        .or_else(|_| mesh_design(&design, 0.046 * design.length()))
+        .map_err(|e| InputError::invalid("geometry", e.to_string()))?;
+    let loops = outline_loops(&mesh);
+    let nd = design.nondim();
+    let command: Vec<String> = std::env::args().collect();
+    let spec = json!({
+        "name": design.name,
+        "design_file": "design.toml",
+        "outline": {"svg": "outline.svg", "dxf": "outline.dxf", "units": "mm", "loops": loops.len()},
+        "geometry_mm": {"outline": design.geometry.outline, "length": design.geometry.length_mm, "width": design.geometry.width_mm, "thickness": design.geometry.thickness_mm},
+        "magnetization_plan": magnetization_plan(&design),
+        "magnetization_frame": "body frame = magnetizing fixture frame: x along the film from the rear (x = 0) to the front, y across the width, z normal to the film",
+        "field": design.field,
+        "material": design.material,
+        "fluid": design.fluid,
+        "nondimensional": {"mn": nd.mn, "fn": nd.fn_, "l0_over_l": nd.l0_over_l, "aspect_ratio": nd.aspect_ratio},
+        "predictions": Value::Object(predictions.clone()),
+        "extra": Value::Object(extra.clone()),
+        "magswim_version": env!("CARGO_PKG_VERSION"),
+        "command": command.join(" "),
+    });
+    let mut md = String::new();
+    writeln!(md, "# {}: fabrication and drive sheet\n", design.name)?;
+    writeln!(
+        md,
+        "Produced by magswim {} with `{}`.\n",
+        env!("CARGO_PKG_VERSION"),
+        command.join(" ")
+    )?;
+    writeln!(md, "## Film\n")?;
+    writeln!(
+        md,
+        "- Outline {:?}, L = {} mm, W = {} mm, h = {} mm: cut outline.dxf / outline.svg (mm).",
+        design.geometry.outline,
+        design.geometry.length_mm,
+        design.geometry.width_mm,
+        design.geometry.thickness_mm
+    )?;
+    writeln!(
+        md,
+        "- Material: {} (E = {} kPa, ν = {}, M = {} kA/m; {}).",
+        design.material.preset.as_deref().unwrap_or("custom"),
+        design.material.youngs_modulus_kpa,
+        design.material.poisson_ratio,
+        design.material.remanent_magnetization_ka_per_m,
+        design.material.source
+    )?;
+    writeln!(
+        md,
+        "\n## Magnetization (body frame = fixture frame: x rear → front, y across, z normal)\n"
+    )?;
+    for line in magnetization_plan(&design) {
+        writeln!(md, "- {line}")?;
+    }
+    writeln!(md, "\n## Field and fluid\n")?;
+    writeln!(md, "- Field: {}", serde_json::to_string(&design.field)?)?;
+    writeln!(
+        md,
+        "- Fluid: {} Pa·s ({})",
+        design.fluid.viscosity_pa_s,
+        design.fluid.preset.as_deref().unwrap_or("custom")
+    )?;
+    writeln!(
+        md,
+        "- Mn = {:.1}, Fn = {:.2}, L0/L = {:.2}, L/W = {:.2}",
+        nd.mn, nd.fn_, nd.l0_over_l, nd.aspect_ratio
+    )?;
+    writeln!(md, "\n## Predictions ({cycles} cycles)\n")?;
+    writeln!(
+        md,
+        "| model | blpc | speed [mm/s] | status | min clearance [h] | phase lag [deg] |"
+    )?;
+    writeln!(md, "|---|---|---|---|---|---|")?;
+    for (name, p) in &predictions {
+        writeln!(
+            md,
+            "| {name} | {:.4} | {:.3} | {} | {:.2} | {:.1} |",
+            p["blpc"].as_f64().unwrap_or(f64::NAN),
+            p["speed_mm_per_s"].as_f64().unwrap_or(f64::NAN),
+            p["status"].as_str().unwrap_or(""),
+            p["min_clearance_over_h"].as_f64().unwrap_or(f64::NAN),
+            p["phase_lag_deg"].as_f64().unwrap_or(f64::NAN)
+        )?;
+    }
+    for (key, value) in &extra {
+        writeln!(
+            md,
+            "\n## {key}\n\n```json\n{}\n```",
+            serde_json::to_string_pretty(value)?
+        )?;
+    }
+    let od = OutputDir::create(out)?;
+    od.write("design.toml", toml::to_string(&design)?.as_bytes())?;
+    od.write("outline.svg", outline_svg(&loops).as_bytes())?;
+    od.write("outline.dxf", outline_dxf(&loops).as_bytes())?;
+    od.write("spec.json", serde_json::to_string_pretty(&spec)?.as_bytes())?;
+    od.write("spec.md", md.as_bytes())?;
+    let dir = od.commit()?;
+    let blpc = predictions["surrogate"]["blpc"]
+        .as_f64()
+        .unwrap_or(f64::NAN);
+    Ok((dir, blpc))
 }

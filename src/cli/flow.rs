@@ -8,6 +8,7 @@ use crate::io::vtk::pvd_collection;
 use crate::plot::{MapData, write_map};
 use crate::sim::RunOptions;
 use crate::study::flow::{flow_rates, planes, streamlines};
+use crate::sim::Simulator;
 use anyhow::{Result, bail};
 use clap::Args;
 use serde_json::json;

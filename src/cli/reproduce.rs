@@ -19,7 +19,7 @@ pub struct ReproduceArgs {
 }
 
 pub fn run(args: &ReproduceArgs) -> Result<()> {
-    let report = reproduce(args.model, &args.designs, &args.out)?;
+    let report = reproduce(args.model.into(), &args.designs, &args.out)?;
     println!("{}", report.display());
     Ok(())
 }

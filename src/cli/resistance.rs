@@ -1,6 +1,8 @@
 //! `magswim resistance`: 6×6 resistance matrix of the rigid, undeformed body, on one model or
 //! on both side by side (`--compare`).
-use super::{DesignArgs, Model, design_label};
+use super::{DesignArgs, design_label};
+use crate::model::ModelKind;
+use crate::sim::Simulator;
 use anyhow::Result;
 use clap::Args;
 use nalgebra::Matrix6;
@@ -35,8 +37,11 @@ pub fn run(args: &ResistanceArgs) -> Result<()> {
     let label = design_label(&args.common.design);
     let convention = "(F, T) = -R (U, Omega); rows/cols: Ux Uy Uz Wx Wy Wz; SI units";
     if args.compare {
-        let (design, surrogate) = args.common.load_as(Model::Surrogate)?;
-        let (_, full) = args.common.load_as(Model::Full)?;
+        let setup = args
+            .common
+            .setup_for(&[ModelKind::Surrogate, ModelKind::Full])?;
+        let (design, surrogate) = setup.resolve(ModelKind::Surrogate)?;
+        let full = setup.model(ModelKind::Full)?;
         let (rs, rf) = (surrogate.resistance(&design)?, full.resistance(&design)?);
         let ratio: Vec<f64> = (0..6).map(|i| rs[(i, i)] / rf[(i, i)]).collect();
         if args.common.json {

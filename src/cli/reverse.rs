@@ -3,6 +3,7 @@
 use super::{DesignArgs, design_label};
 use crate::error::{InputError, check_count};
 use crate::study::reverse::reverse;
+use crate::sim::Simulator;
 use anyhow::{Result, bail};
 use clap::Args;
 
@@ -30,7 +31,7 @@ pub fn run(args: &ReverseArgs) -> Result<()> {
     }
     let (design, model) = args.common.load()?;
     let r = reverse(
-        model.as_ref(),
+        &model,
         &design,
         args.at_cycle,
         cycles,

@@ -3,6 +3,7 @@ use super::{DesignArgs, design_label};
 use crate::io::atomic::OutputDir;
 use crate::io::vtk::pvd_collection;
 use crate::sim::{RunOptions, SimOutcome, run_summary};
+use crate::sim::Simulator;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde_json::json;

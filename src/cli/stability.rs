@@ -5,6 +5,7 @@ use crate::error::{InputError, check_count};
 use crate::io::atomic::OutputDir;
 use crate::plot::{MapData, write_map};
 use crate::study::stability::stability;
+use crate::sim::Simulator;
 use anyhow::{Result, bail};
 use clap::Args;
 use std::path::PathBuf;
@@ -89,7 +90,7 @@ pub fn run(args: &StabilityArgs) -> Result<()> {
     let (design, model) = args.common.load()?;
     let start = std::time::Instant::now();
     let st = stability(
-        model.as_ref(),
+        &model,
         &design,
         &axes,
         &angles,

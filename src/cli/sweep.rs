@@ -72,7 +72,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     if let Some(t) = args.threads {
         check_count("--threads", t, 1, 1024)?;
     }
-    let plan = Plan::load(&args.plan, args.model)?;
+    let plan = Plan::load(&args.plan, &[args.model.into()], &[])?;
     let out = args.out.clone().unwrap_or_else(|| {
         let stem = args
             .plan
@@ -84,7 +84,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))
         .build()?;
-    let report = pool.install(|| run_sweep(&plan, args.model, &out, shard, args.resume))?;
+    let report = pool.install(|| run_sweep(&plan, args.model.into(), &out, shard, args.resume))?;
     if args.json {
         println!("{}", serde_json::to_string(&report)?);
     } else {

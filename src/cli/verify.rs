@@ -1,7 +1,8 @@
 //! `magswim verify`: rerun designs, or the best points of a sweep, on both models and report
 //! how far the surrogate can be trusted.
-use super::{DesignArgs, Model};
 use crate::error::{InputError, check_count};
+use crate::model::ModelKind;
+use crate::setup::Setup;
 use crate::io::atomic::OutputDir;
 use crate::plot::write_parity;
 use crate::study::verify::verify;
@@ -11,6 +12,8 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde_json::json;
 use std::path::{Path, PathBuf};
+
+const BOTH: [ModelKind; 2] = [ModelKind::Surrogate, ModelKind::Full];
 
 #[derive(Debug, Args)]
 pub struct VerifyArgs {
@@ -35,14 +38,10 @@ pub struct VerifyArgs {
 }
 
 /// The K fastest points of the sweep in `dir` that swam (steady or unsteady), as (label,
-/// arguments).
-fn sweep_cases(
-    dir: &Path,
-    top: usize,
-    sets: &[String],
-) -> Result<(Vec<(String, DesignArgs)>, usize)> {
+/// setup).
+fn sweep_cases(dir: &Path, top: usize, sets: &[String]) -> Result<(Vec<(String, Setup)>, usize)> {
     let manifest = Manifest::read(dir)?;
-    let plan = Plan::load(Path::new(&manifest.plan_path), Model::Surrogate)
+    let plan = Plan::load(Path::new(&manifest.plan_path), &BOTH, sets)
         .with_context(|| format!("reloading the sweep's plan {}", manifest.plan_path))?;
     let (header, rows) = read_rows(&dir.join("rows.csv"), false)?;
     let (ib, is) = (
@@ -59,11 +58,9 @@ fn sweep_cases(
         .iter()
         .take(top)
         .map(|&(id, _)| {
-            let mut a = plan.args(id, Model::Surrogate);
-            a.set.extend(sets.iter().cloned());
             (
                 format!("{} point {id} ({})", dir.display(), plan.describe(id)),
-                a,
+                plan.setup_at(id),
             )
         })
         .collect();
@@ -81,13 +78,10 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
             cases.extend(c);
             cycles = plan_cycles;
         } else {
-            let a = DesignArgs {
-                set: args.set.clone(),
-                json: true,
-                ..DesignArgs::new(t.clone(), Model::Surrogate)
-            };
-            a.load()?;
-            cases.push((t.display().to_string(), a));
+            let setup = Setup::load(t, &args.set, &BOTH)
+                .with_context(|| format!("loading design {}", t.display()))?;
+            setup.design()?;
+            cases.push((t.display().to_string(), setup));
         }
     }
     if cases.is_empty() {

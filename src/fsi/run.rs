@@ -8,7 +8,8 @@ use crate::shell::assembly::ShellAssembly;
 use crate::shell::element::{ShellMaterial, magnetic_moment};
 use crate::shell::mesh::ShellMesh;
 use crate::shell::settings::ShellSettings;
-use crate::sim::{Drive, FlowSample, RunOptions, Sample, SimError, SimOutcome, SimStatus, Tally};
+use crate::sim::driver::{self, Controls, SwimObserver, Swimmer, Work};
+use crate::sim::{Drive, FlowSample, RunOptions, SimError, SimOutcome, SimStatus};
 use crate::stokes::Stokeslets;
 use crate::study::flow::planes;
 use nalgebra::{UnitQuaternion, Vector3};
@@ -91,11 +92,98 @@ fn film(mesh: &ShellMesh, x: &[Vector3<f64>]) -> PolyData {
     pd
 }
 
+/// The shell in Stokes flow as the swim driver sees it.
+struct FullSwimmer<'a> {
+    mesh: &'a ShellMesh,
+    stepper: FsiStepper<'a>,
+    /// Node weights of the material centroid.
+    weights: Vec<f64>,
+    thickness: f64,
+}
+
+impl FullSwimmer<'_> {
+    fn centroid_of(&self, x: &[Vector3<f64>]) -> Vector3<f64> {
+        x.iter().zip(&self.weights).map(|(p, w)| p * *w).sum()
+    }
+
+    /// The flow's sources at time `t`: the nodes, and the forces they exert on the fluid.
+    fn flow_sample(&mut self, drive: &Drive, t: f64) -> FlowSample {
+        let x = self.stepper.x.clone();
+        FlowSample {
+            t,
+            forces: self.stepper.fluid_forces(&x, &drive.value(t)),
+            centroid: self.centroid_of(&x),
+            points: x,
+            fluid: *self.stepper.fluid(),
+        }
+    }
+}
+
+impl Swimmer for FullSwimmer<'_> {
+    type Failure = StepFailure;
+    type Snapshot = (Vec<Vector3<f64>>, Option<Vec<Vector3<f64>>>);
+
+    fn step(&mut self, dt: f64, b: &Vector3<f64>, _retry: bool) -> Result<(), StepFailure> {
+        self.stepper.step(dt, b)
+    }
+    fn snapshot(&self) -> Self::Snapshot {
+        (
+            self.stepper.x.clone(),
+            self.stepper.history().map(<[_]>::to_vec),
+        )
+    }
+    fn restore(&mut self, (x, prev): &Self::Snapshot) {
+        self.stepper.restore(x, prev.as_deref());
+    }
+    fn reset_history(&mut self) {
+        self.stepper.reset_history();
+    }
+    fn centroid(&self) -> Vector3<f64> {
+        self.centroid_of(&self.stepper.x)
+    }
+    fn orientation(&self) -> UnitQuaternion<f64> {
+        UnitQuaternion::from_rotation_matrix(&best_fit_rotation(&self.mesh.nodes, &self.stepper.x))
+    }
+    fn min_distance(&self) -> f64 {
+        min_node_distance(&self.mesh.nodes, &self.stepper.x, self.thickness)
+    }
+    fn net_moment(&self) -> Vector3<f64> {
+        net_moment(self.mesh, &self.stepper.x)
+    }
+    fn surface(&self) -> PolyData {
+        film(self.mesh, &self.stepper.x)
+    }
+    fn work(&self) -> Work {
+        let s = self.stepper.stats;
+        Work {
+            newton_iterations: s.newton_iterations,
+            krylov_iterations: s.krylov_iterations,
+            factorizations: s.factorizations,
+        }
+    }
+}
+
+/// Keeps the flow's sources at `count` evenly spaced instants of the last cycle.
+struct FlowFrames {
+    every: usize,
+    count: usize,
+    samples: Vec<FlowSample>,
+}
+
+impl SwimObserver<FullSwimmer<'_>> for FlowFrames {
+    fn last_cycle_step(&mut self, s: &mut FullSwimmer<'_>, step: usize, t: f64, drive: &Drive) {
+        if step % self.every == 0 && self.samples.len() < self.count {
+            self.samples.push(s.flow_sample(drive, t));
+        }
+    }
+}
+
 /// Swims `design` on `mesh` with the full model.
 pub fn swim(
     mesh: &ShellMesh,
     design: &Design,
     s: &ShellSettings,
+    regimes: crate::sim::metrics::Thresholds,
     run: &RunOptions,
 ) -> Result<SimOutcome, SimError> {
     let mat = ShellMaterial {
@@ -106,9 +194,7 @@ pub fn swim(
     let mut asm = ShellAssembly::new(mesh).map_err(|e| SimError::Setup(e.to_string()))?;
     asm.bending = s.bending;
     let weights = node_weights(mesh);
-    let centroid =
-        |x: &[Vector3<f64>]| -> Vector3<f64> { x.iter().zip(&weights).map(|(p, w)| p * *w).sum() };
-    let c0 = centroid(&mesh.nodes);
+    let c0: Vector3<f64> = mesh.nodes.iter().zip(&weights).map(|(p, w)| p * *w).sum();
     let x0: Vec<Vector3<f64>> = mesh
         .nodes
         .iter()
@@ -116,144 +202,42 @@ pub fn swim(
         .collect();
     let fluid = fluid_for(mesh, &x0, design, s);
     fluid.check().map_err(|e| SimError::Setup(e.to_string()))?;
-    let l = design.length();
     let opts = FsiOptions {
         newton_tol: s.swim_newton_tol,
         newton_max_iter: s.swim_newton_max_iter,
         krylov_tol: s.krylov_tol,
         krylov_max_iter: s.krylov_max_iter,
-        length: l,
+        length: design.length(),
     };
-    let mut st = FsiStepper::new(mesh, mat, asm, fluid, opts, x0);
-    let drive = Drive::new(design, run);
+    let mut swimmer = FullSwimmer {
+        mesh,
+        stepper: FsiStepper::new(mesh, mat, asm, fluid, opts, x0),
+        weights,
+        thickness: design.thickness(),
+    };
+    let controls = Controls {
+        steps_per_cycle: s.steps_per_cycle,
+        max_step_halvings: s.max_step_halvings,
+        contact_check_every: s.contact_check_every,
+        frames_per_cycle: s.frames_per_cycle,
+        regimes,
+    };
     let n = s.steps_per_cycle;
-    let period = design.period();
-    let dt = period / n as f64;
-    let h = design.thickness();
-    let frame_every = (n / s.frames_per_cycle).max(1);
-    let sample = |t: f64, x: &[Vector3<f64>]| {
-        let c = centroid(x);
-        let o = UnitQuaternion::from_rotation_matrix(&best_fit_rotation(&mesh.nodes, x));
-        Sample {
-            t,
-            centroid: [c.x, c.y, c.z],
-            orientation: [o.w, o.i, o.j, o.k],
-        }
+    let mut flow_frames = FlowFrames {
+        every: run.flow_frames.map_or(1, |k| (n / k.clamp(1, n)).max(1)),
+        count: run.flow_frames.unwrap_or(0),
+        samples: Vec::new(),
     };
-    let mut trajectory = vec![sample(0.0, &st.x)];
-    let mut frames = Vec::new();
-    if run.record_frames {
-        frames.push((0.0, film(mesh, &st.x)));
-    }
-    let mut tally = Tally::new(
-        trajectory[0].centroid[0],
-        min_node_distance(&mesh.nodes, &st.x, h),
-    );
-    let mut steps = 0usize;
-    let mut samples = Vec::new();
-    'cycles: for cycle in 0..run.cycles {
-        for i in 0..n {
-            let t0 = (cycle * n + i) as f64 * dt;
-            let t = t0 + dt;
-            if let Err(e) = robust_step(&mut st, &drive, t0, dt, s.max_step_halvings) {
-                tally.diverged((cycle + 1, t), format!("{e:?}"));
-                break 'cycles;
-            }
-            steps += 1;
-            trajectory.push(sample(t, &st.x));
-            if run.record_frames && (i + 1) % frame_every == 0 {
-                frames.push((t, film(mesh, &st.x)));
-            }
-            if ((i + 1) % s.contact_check_every == 0 || i + 1 == n)
-                && tally.contact(min_node_distance(&mesh.nodes, &st.x, h), h, (cycle + 1, t))
-            {
-                break 'cycles;
-            }
-            if cycle + 1 == run.cycles {
-                if let Some(k) = run.flow_frames {
-                    let every = (n / k.clamp(1, n)).max(1);
-                    if (i + 1) % every == 0 && samples.len() < k {
-                        samples.push(flow_sample(&mut st, &drive, t, centroid));
-                    }
-                }
-                tally.alignment(&net_moment(mesh, &st.x), &drive.value(t));
-            }
-        }
-        tally.cycle_end(centroid(&st.x).x);
-    }
-    let (metrics, status, at, detail) = tally.finish(
-        h,
-        design.l_bar(),
-        design.frequency(),
-        run.cycles,
-        s.thresholds(),
-    );
-    let flow = match run.flow_resolution {
-        Some(res) if status != SimStatus::Diverged => {
-            let t_end = trajectory.last().map_or(0.0, |p| p.t);
-            planes(&flow_sample(&mut st, &drive, t_end, centroid), l, res)
+    let mut out = driver::swim(&mut swimmer, design, run, &controls, &mut flow_frames);
+    out.flow_samples = flow_frames.samples;
+    if let Some(res) = run.flow_resolution {
+        if out.status != SimStatus::Diverged {
+            let t_end = out.trajectory.last().map_or(0.0, |p| p.t);
+            out.flow = planes(&swimmer.flow_sample(&Drive::new(design, run), t_end), design.length(), res)
                 .iter()
                 .map(|p| (p.name.to_string(), p.polydata()))
-                .collect()
-        }
-        _ => Vec::new(),
-    };
-    Ok(SimOutcome {
-        status,
-        status_at: at,
-        status_detail: detail,
-        metrics,
-        steps,
-        mean_newton_iterations: st.stats.newton_iterations as f64 / steps.max(1) as f64,
-        trajectory,
-        frames,
-        flow,
-        flow_samples: samples,
-        mean_krylov_iterations: st.stats.krylov_iterations as f64 / steps.max(1) as f64,
-        factorizations: st.stats.factorizations,
-    })
-}
-
-/// The flow's sources at time `t`: the nodes, and the forces they exert on the fluid.
-/// `centroid` is the material centroid of a configuration.
-fn flow_sample(
-    st: &mut FsiStepper<'_>,
-    drive: &Drive,
-    t: f64,
-    centroid: impl Fn(&[Vector3<f64>]) -> Vector3<f64>,
-) -> FlowSample {
-    let x = st.x.clone();
-    FlowSample {
-        t,
-        forces: st.fluid_forces(&x, &drive.value(t)),
-        centroid: centroid(&x),
-        points: x,
-        fluid: *st.fluid(),
-    }
-}
-
-/// One step of `dt`, retried as 2^m backward-Euler substeps after a failure.
-fn robust_step(
-    st: &mut FsiStepper<'_>,
-    drive: &Drive,
-    t0: f64,
-    dt: f64,
-    halvings: usize,
-) -> Result<(), StepFailure> {
-    let err = match st.step(dt, &drive.value(t0 + dt)) {
-        Ok(()) => return Ok(()),
-        Err(e) => e,
-    };
-    let (x, prev) = (st.x.clone(), st.history().map(<[_]>::to_vec));
-    for m in 1..=halvings {
-        st.restore(&x, None);
-        let n = 1usize << m;
-        let h = dt / n as f64;
-        if (1..=n).all(|k| st.step(h, &drive.value(t0 + h * k as f64)).is_ok()) {
-            st.reset_history();
-            return Ok(());
+                .collect();
         }
     }
-    st.restore(&x, prev.as_deref());
-    Err(err)
+    Ok(out)
 }

@@ -89,7 +89,20 @@ pub fn apply_set(table: &mut Table, assignment: &str) -> Result<(), InputError> 
             format!("expected path.in.file=value, got {assignment:?}"),
         )
     })?;
-    let path = path.trim();
+    set_value(table, path.trim(), parse_value(value.trim()))
+}
+
+/// A number as the TOML value `--set path=number` would give: an integer when it is one.
+pub fn number_value(v: f64) -> Value {
+    if v.fract() == 0.0 && v.abs() < 9e15 {
+        Value::Integer(v as i64)
+    } else {
+        Value::Float(v)
+    }
+}
+
+/// Sets the dotted `path` of a TOML table to `value`; numeric path parts index arrays.
+pub fn set_value(table: &mut Table, path: &str, value: Value) -> Result<(), InputError> {
     let keys: Vec<&str> = path.split('.').collect();
     if keys.iter().any(|k| k.is_empty()) {
         return Err(InputError::invalid(
@@ -105,7 +118,7 @@ pub fn apply_set(table: &mut Table, assignment: &str) -> Result<(), InputError> 
             .or_insert_with(|| Value::Table(Table::new()));
         node = match child {
             Value::Table(t) => t,
-            Value::Array(a) => return set_in_array(a, &keys, path, parse_value(value.trim())),
+            Value::Array(a) => return set_in_array(a, &keys, path, value),
             _ => {
                 return Err(InputError::invalid(
                     path,
@@ -114,11 +127,11 @@ pub fn apply_set(table: &mut Table, assignment: &str) -> Result<(), InputError> 
             }
         };
     }
-    node.insert(last.to_string(), parse_value(value.trim()));
+    node.insert(last.to_string(), value);
     Ok(())
 }
 
-/// Continues [`apply_set`] inside an array: `segments.1.length=0.4`.
+/// Continues [`set_value`] inside an array: `segments.1.length=0.4`.
 fn set_in_array(
     array: &mut [Value],
     keys: &[&str],
@@ -137,10 +150,7 @@ fn set_in_array(
     let rest = &keys[at + 1..];
     match (slot, rest.is_empty()) {
         (slot, true) => *slot = value,
-        (Value::Table(t), false) => {
-            let sub = rest.join(".");
-            apply_set(t, &format!("{sub}={}", value))?;
-        }
+        (Value::Table(t), false) => set_value(t, &rest.join("."), value)?,
         _ => {
             return Err(InputError::invalid(
                 path,
@@ -149,6 +159,29 @@ fn set_in_array(
         }
     }
     Ok(())
+}
+
+/// `value` (settings or a design) with its dotted `path` set to the number `v`, rebuilt
+/// through its serde form; errors name `prefix.path`.
+pub fn with_number<T: serde::Serialize + serde::de::DeserializeOwned>(
+    value: &T,
+    prefix: &str,
+    path: &str,
+    v: f64,
+) -> Result<T, InputError> {
+    let field = if prefix.is_empty() {
+        path.to_string()
+    } else {
+        format!("{prefix}.{path}")
+    };
+    let Ok(Value::Table(mut table)) = Value::try_from(value) else {
+        return Err(InputError::invalid(field, "cannot be set by path"));
+    };
+    set_value(&mut table, path, number_value(v))?;
+    serde_path_to_error::deserialize(Value::Table(table)).map_err(|e| InputError::Parse {
+        path: format!("{field}: {}", e.path()),
+        message: e.into_inner().to_string(),
+    })
 }
 
 /// Loads model settings from models/`file` with `key=value` overrides (already stripped of the

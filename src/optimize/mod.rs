@@ -1,9 +1,14 @@
 //! Constrained design optimization: maximize a swimmer's blpc over its design and drive
 //! parameters under contact, steadiness, stability and reversal constraints. argmin drives the
 //! outer search ([`solver::TrustRegion`]); clarabel solves each constrained step ([`qp`]).
+pub mod baseline;
 pub mod checkpoint;
+pub mod halton;
+pub mod job;
 pub mod problem;
 pub mod qp;
+pub mod report;
+pub mod request;
 pub mod solver;
 
 use argmin::core::observers::{Observe, ObserverMode};

@@ -1,9 +1,11 @@
 //! What the optimizer asks of a design point: an objective to maximize and constraint margins
 //! that are ≥ 0 when satisfied, and the swimmer problem that answers with simulations.
-use crate::cli::{DesignArgs, Model};
 use crate::design::Bound;
+use crate::model::ModelKind;
+use crate::params::{Parameter, describe};
+use crate::setup::Setup;
 use crate::sim::metrics::regime_margins;
-use crate::sim::{RunOptions, SimStatus};
+use crate::sim::{RunOptions, SimStatus, Simulator};
 use crate::study::reverse::reverse;
 use crate::study::stability::stability;
 use anyhow::Result;
@@ -44,9 +46,13 @@ pub struct StabilitySpec {
 /// against tilt and on-the-fly reversal.
 #[derive(Debug, Clone)]
 pub struct SwimmerProblem {
-    pub base: DesignArgs,
+    /// The design and model every point starts from.
+    pub base: Setup,
+    /// The decision variables and their bounds.
     pub variables: Vec<Bound>,
-    pub model: Model,
+    /// The parameter of each variable.
+    pub parameters: Vec<Parameter>,
+    pub model: ModelKind,
     pub cycles: usize,
     pub stability: Option<StabilitySpec>,
     /// Smallest accepted reversal completeness (−blpc after / blpc before), if asked for.
@@ -66,24 +72,19 @@ fn capped(m: f64) -> f64 {
 }
 
 impl SwimmerProblem {
-    /// The design arguments of point `x`.
-    pub fn args_at(&self, x: &[f64]) -> DesignArgs {
-        let mut a = self.base.clone();
-        for (v, &xi) in self.variables.iter().zip(x) {
-            a.assign(&v.name, xi)
-                .expect("variable names are checked when the problem is built");
-        }
-        a
+    /// The parameters and values of point `x`.
+    pub fn point(&self, x: &[f64]) -> Vec<(Parameter, f64)> {
+        self.parameters.iter().cloned().zip(x.iter().copied()).collect()
     }
 
-    /// "l0_over_l=0.55, aspect_ratio=1" for point `x`.
+    /// The setup of point `x`.
+    pub fn setup_at(&self, x: &[f64]) -> Setup {
+        self.base.with(&self.point(x))
+    }
+
+    /// "l0_over_l=0.5500, aspect_ratio=1.0000" for point `x`.
     pub fn describe(&self, x: &[f64]) -> String {
-        self.variables
-            .iter()
-            .zip(x)
-            .map(|(v, xi)| format!("{}={:.4}", v.name, xi))
-            .collect::<Vec<_>>()
-            .join(", ")
+        describe(&self.point(x), Some(4))
     }
 }
 
@@ -104,7 +105,7 @@ impl Evaluator for SwimmerProblem {
     /// Margins: clearance = min distance of non-adjacent parts / h − 1; steady, follows_field
     /// and propels from [`regime_margins`]; stability and bidirectional as in their studies.
     fn evaluate(&self, x: &[f64]) -> Result<Outcome> {
-        let (design, sim) = self.args_at(x).load_as(self.model)?;
+        let (design, sim) = self.setup_at(x).resolve(self.model)?;
         let th = sim.thresholds();
         let run = RunOptions {
             cycles: self.cycles,
@@ -121,7 +122,7 @@ impl Evaluator for SwimmerProblem {
         ];
         if let Some(s) = &self.stability {
             let st = stability(
-                sim.as_ref(),
+                &sim,
                 &design,
                 &s.axes,
                 &s.angles_deg,
@@ -132,7 +133,7 @@ impl Evaluator for SwimmerProblem {
         }
         if let Some(min) = self.bidirectional {
             let at = self.cycles.max(2);
-            let r = reverse(sim.as_ref(), &design, at, 2 * at, th.floppy_blpc)?;
+            let r = reverse(&sim, &design, at, 2 * at, th.floppy_blpc)?;
             constraints.push(capped(r.completeness - min));
         }
         let stopped = matches!(out.status, SimStatus::Diverged);

@@ -22,6 +22,7 @@
 //!   t + yτ d_z, broadside velocity ωy d_z when spinning) gives, per unit length, the coupling
 //!   f·t = χ ω and τ_t = χ (v·t) with χ = (ζ_b − ζ∥) τ w²/12 (our derivation; symmetric, as the
 //!   reciprocal theorem requires). With it a field- or drag-twisted ribbon propels itself.
+use crate::numerics::so3::inv_left_jacobian;
 use crate::rod::body::RodBody;
 use crate::rod::settings::DragSettings;
 use crate::rod::state::RodState;
@@ -88,6 +89,50 @@ impl SegmentDrag {
             -(self.tensor * v + self.t * (self.chiral * tw)),
             -(self.t * (self.spin * tw + self.chiral * tv)),
         )
+    }
+}
+
+/// The drag of one segment linearised for a Newton step of an implicit scheme whose velocities
+/// are v = c1 (x − xₙ) + … and spin rates ω = c1 θ + … (θ = log(R Rₙᵀ)): the load, and the
+/// derivatives of minus the load (so that they add to the stiffness) with respect to each of the
+/// two nodes' positions and to the segment's rotation increment.
+#[derive(Debug, Clone, Copy)]
+pub struct LinearizedDrag {
+    /// Fluid force on the segment [N], half on each node.
+    pub force: Vector3<f64>,
+    /// Fluid torque on the segment [N·m].
+    pub torque: Vector3<f64>,
+    /// −∂(force on a node)/∂(position of a node) (either node, either node).
+    pub node_node: Matrix3<f64>,
+    /// −∂(force on a node)/∂(rotation increment).
+    pub node_seg: Matrix3<f64>,
+    /// −∂(torque)/∂(position of a node).
+    pub seg_node: Matrix3<f64>,
+    /// −∂(torque)/∂(rotation increment).
+    pub seg_seg: Matrix3<f64>,
+}
+
+impl SegmentDrag {
+    /// Linearises the drag at midpoint velocity `v`, spin rate `w` and rotation increment
+    /// `theta`, with `c1` the scheme's weight of the current step (1/Δt or 3/(2Δt)).
+    pub fn linearize(
+        &self,
+        v: &Vector3<f64>,
+        w: &Vector3<f64>,
+        theta: &Vector3<f64>,
+        c1: f64,
+    ) -> LinearizedDrag {
+        let (force, torque) = self.load(v, w);
+        let tt = self.t * self.t.transpose();
+        let dw = inv_left_jacobian(theta) * c1; // ∂ω/∂δφ
+        LinearizedDrag {
+            force,
+            torque,
+            node_node: self.tensor * (0.25 * c1),
+            node_seg: tt * dw * (0.5 * self.chiral),
+            seg_node: tt * (0.5 * c1 * self.chiral),
+            seg_seg: tt * dw * self.spin,
+        }
     }
 }
 

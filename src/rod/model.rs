@@ -10,16 +10,16 @@ use crate::rod::state::RodState;
 use crate::rod::statics::solve_static;
 use crate::rod::stepper::{StepFailure, Stepper};
 use crate::sim::metrics::Thresholds;
-use crate::sim::{
-    Clamp, DeformOutcome, DeformRequest, Drive, RunOptions, Sample, SimError, SimOutcome,
-    Simulator, Tally,
-};
+use crate::sim::driver::{Controls, Swimmer, Work, load_ramp, swim};
+use crate::sim::{Clamp, DeformOutcome, DeformRequest, RunOptions, SimError, SimOutcome, Simulator};
 use nalgebra::{Matrix6, UnitQuaternion, Vector3};
 
 /// Kirchhoff rod + RFT + hard-magnetic torques.
 #[derive(Debug, Clone)]
 pub struct RodModel {
     pub settings: RodSettings,
+    /// Regime thresholds (models/regimes.toml).
+    pub regimes: Thresholds,
 }
 
 /// Ribbon surface of the rod for VTK: one quad per segment, with magnetization and part as cell
@@ -49,42 +49,13 @@ pub fn surface(body: &RodBody, q: &RodState) -> PolyData {
 }
 
 impl RodModel {
-    /// Settings from models/surrogate.toml (searched near `near`) with `surrogate.*` overrides.
-    pub fn load(near: Option<&std::path::Path>, sets: &[String]) -> Result<Self, SimError> {
+    /// Settings from models/surrogate.toml (searched near `near`) with `surrogate.*` overrides
+    /// (prefix stripped), and the regime thresholds of models/regimes.toml.
+    pub fn load(near: Option<&std::path::Path>, sets: &[String]) -> Result<Self, crate::error::InputError> {
         Ok(RodModel {
             settings: RodSettings::load(near, sets)?,
+            regimes: Thresholds::load(near, &[])?,
         })
-    }
-
-    /// One step of `dt`, retried as 2^m backward-Euler substeps after a failure.
-    fn robust_step(
-        &self,
-        st: &mut Stepper,
-        drive: &Drive,
-        t0: f64,
-        dt: f64,
-    ) -> Result<(), StepFailure> {
-        let b = drive.value(t0 + dt);
-        let err = match st.step(dt, &b, true, None) {
-            Ok(()) => return Ok(()),
-            Err(e) => e,
-        };
-        let backup = st.state.clone();
-        for m in 1..=self.settings.max_step_halvings {
-            st.state = backup.clone();
-            st.reset_history();
-            let n = 1usize << m;
-            let h = dt / n as f64;
-            if (1..=n).all(|k| {
-                st.step(h, &drive.value(t0 + h * k as f64), false, None)
-                    .is_ok()
-            }) {
-                st.reset_history();
-                return Ok(());
-            }
-        }
-        st.state = backup;
-        Err(err)
     }
 }
 
@@ -115,99 +86,92 @@ fn reference_segment(body: &RodBody) -> usize {
         .unwrap_or(0)
 }
 
+/// The rod's stepper as the swim driver sees it.
+struct RodSwimmer<'a> {
+    body: &'a RodBody,
+    stepper: Stepper<'a>,
+    /// The segment whose frame is the body's orientation (the one nearest the centroid).
+    ref_seg: usize,
+    /// Newton iterations of the accepted steps (the last substep of a retried one).
+    newton_iterations: usize,
+}
+
+impl Swimmer for RodSwimmer<'_> {
+    type Failure = StepFailure;
+    type Snapshot = RodState;
+
+    /// BDF2, or backward Euler on the substeps of a retried step.
+    fn step(&mut self, dt: f64, b: &Vector3<f64>, retry: bool) -> Result<(), StepFailure> {
+        self.stepper.step(dt, b, !retry, None)
+    }
+    fn snapshot(&self) -> RodState {
+        self.stepper.state.clone()
+    }
+    fn restore(&mut self, snapshot: &RodState) {
+        self.stepper.state = snapshot.clone();
+    }
+    fn reset_history(&mut self) {
+        self.stepper.reset_history();
+    }
+    fn accepted(&mut self) {
+        self.newton_iterations += self.stepper.last_iterations;
+    }
+    fn centroid(&self) -> Vector3<f64> {
+        self.stepper.state.centroid(self.body)
+    }
+    fn orientation(&self) -> UnitQuaternion<f64> {
+        UnitQuaternion::from_rotation_matrix(&self.stepper.state.r[self.ref_seg])
+    }
+    fn min_distance(&self) -> f64 {
+        self.stepper.state.min_clearance(self.body)
+    }
+    fn net_moment(&self) -> Vector3<f64> {
+        self.stepper.state.net_moment(self.body)
+    }
+    fn surface(&self) -> PolyData {
+        surface(self.body, &self.stepper.state)
+    }
+    fn work(&self) -> Work {
+        Work {
+            newton_iterations: self.newton_iterations,
+            ..Work::default()
+        }
+    }
+}
+
 impl Simulator for RodModel {
     fn name(&self) -> &'static str {
         "surrogate"
     }
 
     fn thresholds(&self) -> Thresholds {
-        Thresholds {
-            steady_rel: self.settings.steady_rel_tol,
-            steady_abs: self.settings.steady_abs_tol,
-            floppy_blpc: self.settings.floppy_blpc,
-            floppy_max_lag_deg: self.settings.floppy_max_lag_deg,
-        }
+        self.regimes
     }
 
     fn simulate(&self, design: &Design, run: &RunOptions) -> Result<SimOutcome, SimError> {
         let body = RodBody::new(design, &self.settings);
         let s = &self.settings;
-        let drive = Drive::new(design, run);
-        let mut st = Stepper::new(
+        let stepper = Stepper::new(
             &body,
             RodState::reference(&body, run.initial_rotation),
             s.newton_tol,
             s.newton_max_iter,
         )
         .map_err(|e| SimError::Setup(format!("{e:?}")))?;
-        let n = s.steps_per_cycle;
-        let dt = design.period() / n as f64;
-        let h = body.thickness;
-        let ref_seg = reference_segment(&body);
-        let frame_every = (n / s.frames_per_cycle).max(1);
-        let sample = |t: f64, q: &RodState| {
-            let c = q.centroid(&body);
-            let o = UnitQuaternion::from_rotation_matrix(&q.r[ref_seg]);
-            Sample {
-                t,
-                centroid: [c.x, c.y, c.z],
-                orientation: [o.w, o.i, o.j, o.k],
-            }
+        let mut swimmer = RodSwimmer {
+            ref_seg: reference_segment(&body),
+            body: &body,
+            stepper,
+            newton_iterations: 0,
         };
-        let mut trajectory = vec![sample(0.0, &st.state)];
-        let mut frames = Vec::new();
-        if run.record_frames {
-            frames.push((0.0, surface(&body, &st.state)));
-        }
-        let mut tally = Tally::new(trajectory[0].centroid[0], st.state.min_clearance(&body));
-        let mut iterations = 0usize;
-        let mut steps = 0usize;
-        'cycles: for cycle in 0..run.cycles {
-            for i in 0..n {
-                let t0 = (cycle * n + i) as f64 * dt;
-                let t = t0 + dt;
-                if let Err(e) = self.robust_step(&mut st, &drive, t0, dt) {
-                    tally.diverged((cycle + 1, t), format!("{e:?}"));
-                    break 'cycles;
-                }
-                steps += 1;
-                iterations += st.last_iterations;
-                trajectory.push(sample(t, &st.state));
-                if run.record_frames && (i + 1) % frame_every == 0 {
-                    frames.push((t, surface(&body, &st.state)));
-                }
-                if ((i + 1) % s.contact_check_every == 0 || i + 1 == n)
-                    && tally.contact(st.state.min_clearance(&body), h, (cycle + 1, t))
-                {
-                    break 'cycles;
-                }
-                if cycle + 1 == run.cycles {
-                    tally.alignment(&st.state.net_moment(&body), &drive.value(t));
-                }
-            }
-            tally.cycle_end(st.state.centroid(&body).x);
-        }
-        let (metrics, status, at, detail) = tally.finish(
-            h,
-            design.l_bar(),
-            design.frequency(),
-            run.cycles,
-            self.thresholds(),
-        );
-        Ok(SimOutcome {
-            status,
-            status_at: at,
-            status_detail: detail,
-            metrics,
-            steps,
-            mean_newton_iterations: iterations as f64 / steps.max(1) as f64,
-            trajectory,
-            frames,
-            flow: Vec::new(),
-            flow_samples: Vec::new(),
-            mean_krylov_iterations: 0.0,
-            factorizations: 0,
-        })
+        let controls = Controls {
+            steps_per_cycle: s.steps_per_cycle,
+            max_step_halvings: s.max_step_halvings,
+            contact_check_every: s.contact_check_every,
+            frames_per_cycle: s.frames_per_cycle,
+            regimes: self.regimes,
+        };
+        Ok(swim(&mut swimmer, design, run, &controls, &mut ()))
     }
 
     fn deform(&self, design: &Design, req: &DeformRequest) -> Result<DeformOutcome, SimError> {
@@ -237,49 +201,38 @@ impl Simulator for RodModel {
             fixed.push(node);
             anchors.push(clamp_anchor(&body, seg, q0.r[seg]));
         }
-        // Quasi-static loading: ramp the field in steps of the load parameter of at most 0.5, so
-        // that the solution follows the branch connected to the straight strip (and snaps where
-        // that branch ends), as a slowly increased field would.
-        let q_load = design.load_parameter(req.field_mt);
-        let ramps = ((q_load / 0.5).ceil() as usize).clamp(1, 400);
-        let mut iterations = 0;
-        let mut eq = None;
-        for k in 1..=ramps {
-            let bk = b * (k as f64 / ramps as f64);
-            let step = solve_static(
-                &body,
-                q.clone(),
-                &fixed,
-                anchors.clone(),
-                &bk,
-                self.settings.newton_tol,
-                2000,
-            )
-            .map_err(SimError::Setup)?;
-            iterations += step.iterations;
-            q = step.state.clone();
-            let done = !step.converged || k == ramps;
-            eq = Some(step);
-            if done {
-                break;
-            }
-        }
-        let mut eq = eq.expect("at least one load step");
-        eq.iterations = iterations;
-        let d = (eq.state.x[tip_node] - eq.state.x[clamp_node]) / body.length;
-        let t = eq.state.r[tip_seg] * Vector3::x() * sign;
+        let (converged, iterations) = load_ramp(
+            design.load_parameter(req.field_mt),
+            self.settings.max_load_step,
+            |fraction| {
+                let step = solve_static(
+                    &body,
+                    q.clone(),
+                    &fixed,
+                    anchors.clone(),
+                    &(b * fraction),
+                    self.settings.newton_tol,
+                    2000,
+                )
+                .map_err(SimError::Setup)?;
+                q = step.state;
+                Ok((step.converged, step.iterations))
+            },
+        )?;
+        let d = (q.x[tip_node] - q.x[clamp_node]) / body.length;
+        let t = q.r[tip_seg] * Vector3::x() * sign;
         Ok(DeformOutcome {
             tip_x_over_l: d.dot(&u),
             tip_y_over_l: d.y,
             tip_z_over_l: d.z,
             tip_angle_deg: t.z.atan2(t.dot(&u)).to_degrees(),
-            status: if eq.converged {
+            status: if converged {
                 "converged"
             } else {
                 "not_converged"
             },
-            iterations: eq.iterations,
-            surface: surface(&body, &eq.state),
+            iterations,
+            surface: surface(&body, &q),
         })
     }
 

@@ -11,7 +11,7 @@
 //!
 //! Phase order of one Newton iteration: conservative terms (energy.rs), then drag (this file),
 //! then the linear solve (assembly.rs), then the update of positions and frames.
-use crate::numerics::so3::{exp, inv_left_jacobian, log};
+use crate::numerics::so3::{exp, log};
 use crate::rod::assembly::Assembly;
 use crate::rod::body::RodBody;
 use crate::rod::drag::{SegmentDrag, segment_drag};
@@ -253,24 +253,18 @@ impl<'a> Stepper<'a> {
             let va = Self::velocity(&q.x[a], &qn.x[a], prev_x.map(|p| &p[a]), s);
             let vb = Self::velocity(&q.x[b], &qn.x[b], prev_x.map(|p| &p[b]), s);
             let (omega, theta) = self.spin_rate(&q.r[e], &qn.r[e], e, s);
-            let d = &self.drag[e];
-            let (f, tq) = d.load(&((va + vb) * 0.5), &omega);
-            self.asm.grad[a] -= f * 0.5;
-            self.asm.grad[b] -= f * 0.5;
-            self.asm.grad[nn + e] -= tq;
-            let tt = d.t * d.t.transpose();
-            let k = d.tensor * (0.25 * s.c1);
-            let dw = inv_left_jacobian(&theta) * s.c1; // ∂ω/∂δφ
-            let node_seg = tt * dw * (0.5 * d.chiral);
-            let seg_node = tt * (0.5 * s.c1 * d.chiral);
+            let lin = self.drag[e].linearize(&((va + vb) * 0.5), &omega, &theta, s.c1);
+            self.asm.grad[a] -= lin.force * 0.5;
+            self.asm.grad[b] -= lin.force * 0.5;
+            self.asm.grad[nn + e] -= lin.torque;
             for (i, j) in [(a, a), (a, b), (b, a), (b, b)] {
-                self.asm.add_hess(i, j, &k);
+                self.asm.add_hess(i, j, &lin.node_node);
             }
             for i in [a, b] {
-                self.asm.add_hess(i, nn + e, &node_seg);
-                self.asm.add_hess(nn + e, i, &seg_node);
+                self.asm.add_hess(i, nn + e, &lin.node_seg);
+                self.asm.add_hess(nn + e, i, &lin.seg_node);
             }
-            self.asm.add_hess(nn + e, nn + e, &(tt * dw * d.spin));
+            self.asm.add_hess(nn + e, nn + e, &lin.seg_seg);
         }
     }
 

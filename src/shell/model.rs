@@ -8,6 +8,7 @@ use crate::shell::element::ShellMaterial;
 use crate::shell::mesh::{ShellMesh, mesh_design};
 use crate::shell::settings::ShellSettings;
 use crate::shell::statics::solve_static;
+use crate::sim::driver::load_ramp;
 use crate::sim::metrics::Thresholds;
 use crate::sim::{
     Clamp, DeformOutcome, DeformRequest, RunOptions, SimError, SimOutcome, Simulator,
@@ -18,20 +19,23 @@ use nalgebra::{Matrix6, Vector3};
 #[derive(Debug, Clone)]
 pub struct ShellModel {
     pub settings: ShellSettings,
+    /// Regime thresholds (models/regimes.toml).
+    pub regimes: Thresholds,
 }
 
 impl ShellModel {
     /// Settings from models/full.toml with `full.*` overrides.
-    pub fn load(near: Option<&std::path::Path>, sets: &[String]) -> Result<Self, SimError> {
+    pub fn load(near: Option<&std::path::Path>, sets: &[String]) -> Result<Self, crate::error::InputError> {
         Ok(ShellModel {
             settings: ShellSettings::load(near, sets)?,
+            regimes: Thresholds::load(near, &[])?,
         })
     }
 
     /// The mesh of `design` at the configured element size.
     pub fn mesh(&self, design: &Design) -> Result<ShellMesh, SimError> {
         mesh_design(design, self.settings.element_size_over_l * design.length()).map_err(|e| {
-            SimError::Design(crate::error::InputError::invalid(
+            SimError::Input(crate::error::InputError::invalid(
                 "full.element_size_over_l",
                 e.to_string(),
             ))
@@ -75,12 +79,12 @@ impl Simulator for ShellModel {
     }
 
     fn thresholds(&self) -> Thresholds {
-        self.settings.thresholds()
+        self.regimes
     }
 
     /// Free swimming in Stokes flow (src/fsi).
     fn simulate(&self, design: &Design, run: &RunOptions) -> Result<SimOutcome, SimError> {
-        crate::fsi::run::swim(&self.mesh(design)?, design, &self.settings, run)
+        crate::fsi::run::swim(&self.mesh(design)?, design, &self.settings, self.regimes, run)
     }
 
     /// Rigid resistance by regularized Stokeslets on the mesh nodes (the film's mid-surface),
@@ -119,8 +123,6 @@ impl Simulator for ShellModel {
         let u = Vector3::x() * sign;
         let phi = req.angle_deg.to_radians();
         let b = (u * phi.cos() + Vector3::z() * phi.sin()) * (req.field_mt * 1e-3);
-        let q_load = design.load_parameter(req.field_mt);
-        let ramps = ((q_load / self.settings.max_load_step).ceil() as usize).clamp(1, 400);
         // A 1e-6 rad tilt of the free part about the clamp lets an unstable straight state go.
         let mut x: Vec<Vector3<f64>> = mesh
             .nodes
@@ -134,27 +136,25 @@ impl Simulator for ShellModel {
                 }
             })
             .collect();
-        let (mut iterations, mut converged) = (0, true);
-        for k in 1..=ramps {
-            let bk = b * (k as f64 / ramps as f64);
-            let eq = solve_static(
-                &mesh,
-                &mat,
-                &mut asm,
-                x,
-                &bk,
-                l,
-                self.settings.newton_tol,
-                self.settings.newton_max_iter,
-            )
-            .map_err(SimError::Setup)?;
-            iterations += eq.iterations;
-            x = eq.x;
-            if !eq.converged {
-                converged = false;
-                break;
-            }
-        }
+        let (converged, iterations) = load_ramp(
+            design.load_parameter(req.field_mt),
+            self.settings.max_load_step,
+            |fraction| {
+                let eq = solve_static(
+                    &mesh,
+                    &mat,
+                    &mut asm,
+                    std::mem::take(&mut x),
+                    &(b * fraction),
+                    l,
+                    self.settings.newton_tol,
+                    self.settings.newton_max_iter,
+                )
+                .map_err(SimError::Setup)?;
+                x = eq.x;
+                Ok((eq.converged, eq.iterations))
+            },
+        )?;
         // Tip: mean of the end row; tangent from the row one element before it.
         let row = |x_ref: f64, tol: f64| -> Vector3<f64> {
             let sel: Vec<usize> = (0..mesh.nodes.len())

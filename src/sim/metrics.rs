@@ -2,8 +2,12 @@
 //!
 //! c is the net displacement per cycle of the material centroid along +x once the motion is
 //! periodic, divided by the period; blpc = c / (L̄ f) is the displacement per cycle over L̄.
+use crate::error::InputError;
+use crate::io::design_file::load_settings;
+use crate::settings::{Validate, validated_settings};
 use crate::sim::SimStatus;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 /// Speed figures of one run.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -144,20 +148,37 @@ impl Tally {
     }
 }
 
-/// Thresholds of the regime classification.
-#[derive(Debug, Clone, Copy)]
-pub struct Thresholds {
-    pub steady_rel: f64,
-    pub steady_abs: f64,
-    pub floppy_blpc: f64,
-    pub floppy_max_lag_deg: f64,
+validated_settings! {
+    /// Thresholds of the regime classification, one table for both models
+    /// (models/regimes.toml, overridden with `--set regimes.<key>=value`).
+    #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+    #[serde(deny_unknown_fields)]
+    pub struct Thresholds {
+        /// Relative change of blpc between the last two cycles below which a run is steady.
+        pub steady_rel_tol: f64 => within(0.0, 1.0),
+        /// Absolute change of blpc between the last two cycles below which a run is steady.
+        pub steady_abs_tol: f64 => within(0.0, 1.0),
+        /// |blpc| below which the swimmer is floppy (no net propulsion).
+        pub floppy_blpc: f64 => within(0.0, 1.0),
+        /// Mean lag of the net moment behind the field [deg] above which the swimmer is floppy
+        /// (it no longer follows the field).
+        pub floppy_max_lag_deg: f64 => above(0.0, 180.0),
+    }
 }
 
 impl Thresholds {
+    /// Reads models/regimes.toml (searched as for other models) with `regimes.*` overrides
+    /// (prefix stripped), and checks it.
+    pub fn load(near: Option<&Path>, sets: &[String]) -> Result<Self, InputError> {
+        let th: Thresholds = load_settings("regimes.toml", "regimes", near, sets)?;
+        th.validate("regimes")?;
+        Ok(th)
+    }
+
     /// Largest change between the last two cycles of a steady run whose last cycle swam
     /// `last` blpc.
     pub fn steady_allowance(&self, last: f64) -> f64 {
-        self.steady_abs.max(self.steady_rel * last.abs())
+        self.steady_abs_tol.max(self.steady_rel_tol * last.abs())
     }
 }
 
@@ -211,8 +232,8 @@ mod tests {
     use super::*;
 
     const TH: Thresholds = Thresholds {
-        steady_rel: 0.02,
-        steady_abs: 1e-4,
+        steady_rel_tol: 0.02,
+        steady_abs_tol: 1e-4,
         floppy_blpc: 1e-3,
         floppy_max_lag_deg: 90.0,
     };

@@ -2,6 +2,7 @@
 //!
 //! Every command (simulate, deform, resistance, and later sweep, stability, optimize, verify)
 //! talks to a [`Simulator`], so it can run on either model and compare them.
+pub mod driver;
 pub mod metrics;
 pub mod report;
 
@@ -201,7 +202,7 @@ pub struct DeformOutcome {
 #[non_exhaustive]
 pub enum SimError {
     #[error(transparent)]
-    Design(#[from] InputError),
+    Input(#[from] InputError),
     #[error("model setup failed: {0}")]
     Setup(String),
     #[error("not available: {0}")]

@@ -1,8 +1,9 @@
 //! Surrogate against full model on the same designs: blpc and status side by side, and how well
 //! they agree (relative error, rank correlation, direction), so users learn where the surrogate
 //! can be trusted.
-use crate::cli::{DesignArgs, Model, design_label};
-use crate::sim::{RunOptions, run_summary};
+use crate::model::ModelKind;
+use crate::setup::Setup;
+use crate::sim::{RunOptions, Simulator, run_summary};
 use anyhow::Result;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -74,34 +75,32 @@ pub fn spearman(a: &[f64], b: &[f64]) -> f64 {
     cov / (va * vb).sqrt()
 }
 
-/// Runs the design of `args` for `cycles` cycles on each of `models`: the run summaries
-/// ([`run_summary`]) by model name.
-pub fn predict(args: &DesignArgs, models: &[Model], cycles: usize) -> Result<Map<String, Value>> {
+/// Runs the design of `setup` for `cycles` cycles on each of `models` (loaded in the setup):
+/// the run summaries ([`run_summary`]) by model name.
+pub fn predict(setup: &Setup, models: &[ModelKind], cycles: usize) -> Result<Map<String, Value>> {
     let run = RunOptions {
         cycles,
         ..Default::default()
     };
     let mut out = Map::new();
     for &model in models {
-        let (design, sim) = args.load_as(model)?;
+        let (design, sim) = setup.resolve(model)?;
         let o = sim.simulate(&design, &run)?;
         out.insert(
             sim.name().into(),
-            run_summary(&design_label(&args.design), &design, sim.name(), &o, cycles),
+            run_summary(&setup.label(), &design, sim.name(), &o, cycles),
         );
     }
     Ok(out)
 }
 
-/// Runs every case (label, arguments) for `cycles` cycles on both models, in parallel.
-pub fn verify(
-    cases: &[(String, DesignArgs)],
-    cycles: usize,
-) -> Result<(Vec<VerifyRow>, Agreement)> {
+/// Runs every case (label, setup with both models loaded) for `cycles` cycles on both models,
+/// in parallel.
+pub fn verify(cases: &[(String, Setup)], cycles: usize) -> Result<(Vec<VerifyRow>, Agreement)> {
     let rows: Vec<VerifyRow> = cases
         .par_iter()
-        .map(|(label, args)| -> Result<VerifyRow> {
-            let predictions = predict(args, &[Model::Surrogate, Model::Full], cycles)?;
+        .map(|(label, setup)| -> Result<VerifyRow> {
+            let predictions = predict(setup, &[ModelKind::Surrogate, ModelKind::Full], cycles)?;
             let num = |model: &str, key: &str| predictions[model][key].as_f64().unwrap_or(f64::NAN);
             let status = |model: &str| {
                 predictions[model]["status"]

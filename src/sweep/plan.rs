@@ -5,15 +5,17 @@
 //! cycles = 5
 //! sets = ["surrogate.steps_per_cycle=100"] # optional, applied to every point
 //! [[axes]]
-//! name = "mn"                              # a parameter of DesignArgs::assign
+//! name = "mn"                              # a parameter (crate::params)
 //! range = { from = 0, to = 500, steps = 11 }
 //! [[axes]]
 //! name = "fn"
 //! values = [5, 10, 20, 30]
 //! ```
 //! The points are the Cartesian product of the axes, numbered with the last axis fastest.
-use crate::cli::{DesignArgs, Model};
 use crate::error::{InputError, check_count};
+use crate::model::ModelKind;
+use crate::params::{Parameter, describe};
+use crate::setup::Setup;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -53,14 +55,16 @@ fn default_cycles() -> usize {
     5
 }
 
-/// A validated plan: the design path resolved, every axis expanded to its values.
+/// A validated plan: the design and models loaded (with the plan's overrides), every axis
+/// expanded to its values.
 #[derive(Debug, Clone)]
 pub struct Plan {
     pub design: PathBuf,
     pub cycles: usize,
-    pub sets: Vec<String>,
-    /// (name, values) per axis.
-    pub axes: Vec<(String, Vec<f64>)>,
+    /// The design and models every point starts from.
+    pub setup: Setup,
+    /// (parameter, values) per axis.
+    pub axes: Vec<(Parameter, Vec<f64>)>,
     /// The plan file's text, for the manifest's fingerprint.
     pub text: String,
     /// The plan file (absolute when it could be resolved).
@@ -68,9 +72,10 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// Reads and checks a plan file: names, ranges, and that every point's design loads on
-    /// `model` (so that bad values fail before any point runs).
-    pub fn load(path: &Path, model: Model) -> Result<Plan, InputError> {
+    /// Reads and checks a plan file: names, ranges, and that every point's design and model
+    /// load on each of `kinds` (so that bad values fail before any point runs). `extra_sets`
+    /// are applied to every point after the plan's own.
+    pub fn load(path: &Path, kinds: &[ModelKind], extra_sets: &[String]) -> Result<Plan, InputError> {
         let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
             path: path.display().to_string(),
             source,
@@ -89,8 +94,8 @@ impl Plan {
         let mut axes = Vec::new();
         for (k, a) in file.axes.iter().enumerate() {
             let field = format!("axes[{k}] ({})", a.name);
-            DesignArgs::check_parameter(&a.name, &format!("{field}.name"))?;
-            if axes.iter().any(|(n, _): &(String, Vec<f64>)| *n == a.name) {
+            let parameter = Parameter::parse(&a.name, &format!("{field}.name"))?;
+            if axes.iter().any(|(p, _): &(Parameter, Vec<f64>)| *p == parameter) {
                 return Err(InputError::invalid(
                     format!("{field}.name"),
                     "appears twice",
@@ -132,30 +137,41 @@ impl Plan {
                     "finite numbers",
                 ));
             }
-            axes.push((a.name.clone(), values));
+            axes.push((parameter, values));
         }
-        if axes.iter().any(|(n, _)| n == "mn") && axes.iter().any(|(n, _)| n == "field_mt") {
+        let has = |p: Parameter| axes.iter().any(|(q, _)| *q == p);
+        if has(Parameter::Mn) && has(Parameter::FieldMt) {
             return Err(InputError::invalid(
                 "axes",
                 "mn and field_mt both set the field amplitude: vary one",
             ));
         }
         let design = path.parent().unwrap_or(Path::new(".")).join(&file.design);
+        let sets: Vec<String> = file.sets.iter().chain(extra_sets).cloned().collect();
+        let setup = Setup::load(&design, &sets, kinds).map_err(|e| {
+            InputError::invalid(
+                format!("design {}", design.display()),
+                e.to_string(),
+            )
+        })?;
         let plan = Plan {
             design,
             cycles: file.cycles,
-            sets: file.sets,
+            setup,
             axes,
             text,
             path: std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf()),
         };
         for id in 0..plan.len() {
-            plan.args(id, model).load().map_err(|e| {
-                InputError::invalid(
-                    format!("point {id} ({})", plan.describe(id)),
-                    format!("{e:#}"),
-                )
-            })?;
+            let at = plan.setup_at(id);
+            for &k in kinds {
+                at.resolve(k).map_err(|e| {
+                    InputError::invalid(
+                        format!("point {id} ({})", plan.describe(id)),
+                        e.to_string(),
+                    )
+                })?;
+            }
         }
         Ok(plan)
     }
@@ -181,27 +197,23 @@ impl Plan {
         out
     }
 
-    /// "mn=100, fn=5" for point `id`.
-    pub fn describe(&self, id: usize) -> String {
+    /// The parameters and values of point `id`.
+    pub fn point(&self, id: usize) -> Vec<(Parameter, f64)> {
         self.axes
             .iter()
+            .map(|(p, _)| p.clone())
             .zip(self.values(id))
-            .map(|((n, _), v)| format!("{n}={v}"))
-            .collect::<Vec<_>>()
-            .join(", ")
+            .collect()
     }
 
-    /// The command-line arguments that run point `id` on `model`.
-    pub fn args(&self, id: usize, model: Model) -> DesignArgs {
-        let mut a = DesignArgs {
-            set: self.sets.clone(),
-            json: true,
-            ..DesignArgs::new(self.design.clone(), model)
-        };
-        for ((name, _), v) in self.axes.iter().zip(self.values(id)) {
-            a.assign(name, v).expect("axis names are checked on load");
-        }
-        a
+    /// "mn=100, fn=5" for point `id`.
+    pub fn describe(&self, id: usize) -> String {
+        describe(&self.point(id), None)
+    }
+
+    /// The setup of point `id`.
+    pub fn setup_at(&self, id: usize) -> Setup {
+        self.setup.with(&self.point(id))
     }
 
     /// The points of shard `k` of `n`: ids ≡ k (mod n), so shards interleave and balance.

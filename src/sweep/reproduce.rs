@@ -4,7 +4,10 @@
 //! Studies (SPEC): Mn ∈ [0, 500] × Fn ∈ [5, 30]; L0/L × Fn at 20 mT; L/W × Mn at Fn = 10. The
 //! surrogate runs them on the paper-like grid below; the full model, at tens of seconds a
 //! cycle, on a coarse grid that the report names.
-use crate::cli::Model;
+use crate::model::ModelKind;
+use crate::setup::Setup;
+use crate::params::Parameter;
+use crate::sim::Simulator;
 use crate::plot::{read_map, short, write_map};
 use crate::study::reverse::reverse;
 use crate::study::stability::stability;
@@ -49,9 +52,9 @@ fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
 
 /// The studies and cycles per point on `model`: the paper's ranges, sampled finely on the
 /// surrogate and coarsely on the full model.
-fn studies(model: Model) -> (Vec<Study>, usize, &'static str) {
+fn studies(model: ModelKind) -> (Vec<Study>, usize, &'static str) {
     let (mn, fn_, l0, ar, cycles, grid) = match model {
-        Model::Surrogate => (
+        ModelKind::Surrogate => (
             linspace(0.0, 500.0, 11),
             linspace(5.0, 30.0, 6),
             linspace(0.1, 1.0, 10),
@@ -59,7 +62,7 @@ fn studies(model: Model) -> (Vec<Study>, usize, &'static str) {
             5,
             "Mn 0–500 in steps of 50, Fn 5–30 in steps of 5, L0/L 0.1–1 in steps of 0.1, L/W 1, 2, 3, 4, 5.77, 8; 5 cycles a point",
         ),
-        Model::Full => (
+        ModelKind::Full => (
             vec![100.0, 300.0, 500.0],
             vec![5.0, 15.0, 30.0],
             vec![0.25, 0.5, 1.0],
@@ -174,26 +177,23 @@ fn paper() -> BTreeMap<String, PaperRow> {
 }
 
 /// Stability and reversal of one swimmer at the paper's best (Mn, Fn), as a report row.
-fn behaviour_row(model: Model, design_path: &Path, name: &str, p: &PaperRow) -> Result<String> {
-    let args = crate::cli::DesignArgs {
-        mn: Some(p.mn),
-        fn_: Some(p.fn_),
-        ..crate::cli::DesignArgs::new(design_path.to_path_buf(), model)
-    };
-    let (design, sim) = args.load()?;
+fn behaviour_row(model: ModelKind, design_path: &Path, name: &str, p: &PaperRow) -> Result<String> {
+    let (design, sim) = Setup::load(design_path, &[], &[model])?
+        .with(&[(Parameter::Mn, p.mn), (Parameter::Fn, p.fn_)])
+        .resolve(model)?;
     let (angles, cycles): (Vec<f64>, usize) = match model {
-        Model::Surrogate => ((0..=6).map(|k| 15.0 * k as f64).collect(), 5),
-        Model::Full => (vec![0.0, 45.0, 90.0], 3),
+        ModelKind::Surrogate => ((0..=6).map(|k| 15.0 * k as f64).collect(), 5),
+        ModelKind::Full => (vec![0.0, 45.0, 90.0], 3),
     };
     let st = stability(
-        sim.as_ref(),
+        &sim,
         &design,
         &['x', 'y', 'z'],
         &angles,
         cycles,
         0.1,
     )?;
-    let rv = reverse(sim.as_ref(), &design, 4, 8, sim.thresholds().floppy_blpc)?;
+    let rv = reverse(&sim, &design, 4, 8, sim.thresholds().floppy_blpc)?;
     let axes: Vec<String> = st
         .verdicts
         .iter()
@@ -225,7 +225,7 @@ fn behaviour_row(model: Model, design_path: &Path, name: &str, p: &PaperRow) -> 
 
 /// Runs every study of every swimmer on `model` into `out` (resumable: finished points are kept)
 /// and writes `out/report.md`. `designs` is the folder of the five design files.
-pub fn reproduce(model: Model, designs: &Path, out: &Path) -> Result<PathBuf> {
+pub fn reproduce(model: ModelKind, designs: &Path, out: &Path) -> Result<PathBuf> {
     let (studies, cycles, grid) = studies(model);
     let model_name = model.name();
     std::fs::create_dir_all(out.join("plans"))?;
@@ -245,7 +245,7 @@ pub fn reproduce(model: Model, designs: &Path, out: &Path) -> Result<PathBuf> {
                 st.axes
             );
             crate::io::atomic::write_atomic(&plan_path, text.as_bytes())?;
-            let plan = Plan::load(&plan_path, model)?;
+            let plan = Plan::load(&plan_path, &[model], &[])?;
             let dir = out.join(stem).join(st.name);
             eprintln!("{stem} {}: {} points", st.name, plan.len());
             run_sweep(&plan, model, &dir, (0, 1), true)?;
@@ -318,8 +318,8 @@ pub fn reproduce(model: Model, designs: &Path, out: &Path) -> Result<PathBuf> {
          initial tilt about x, y, z at {}; an axis is stable when the last cycle of every tilted \
          start is within 10 % of the untilted blpc (margin ≥ 0).\n",
         match model {
-            Model::Surrogate => "0–90° in steps of 15°, 5 cycles",
-            Model::Full => "0, 45°, 90°, 3 cycles",
+            ModelKind::Surrogate => "0–90° in steps of 15°, 5 cycles",
+            ModelKind::Full => "0, 45°, 90°, 3 cycles",
         }
     )?;
     writeln!(

@@ -5,11 +5,11 @@
 //! completion order) and, once every point of the shard is done, `results.csv` (the same rows
 //! sorted by point, written atomically). `--resume` re-reads rows.csv, drops a torn last line left
 //! by a kill, and runs only the points it lacks.
-use crate::cli::{Model, design_label};
 use crate::error::InputError;
 use crate::io::atomic::write_atomic;
+use crate::model::ModelKind;
 use crate::sim::report::RESULT_FIELDS;
-use crate::sim::{RunOptions, run_summary};
+use crate::sim::{RunOptions, Simulator, run_summary};
 use crate::sweep::plan::Plan;
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -83,7 +83,7 @@ pub fn fingerprint(text: &str) -> String {
 /// Column names: the point number, the swept inputs (`set_<axis>`), then [`RESULT_FIELDS`].
 pub fn columns(plan: &Plan) -> Vec<String> {
     let mut c = vec!["point".to_string()];
-    c.extend(plan.axes.iter().map(|(n, _)| format!("set_{n}")));
+    c.extend(plan.axes.iter().map(|(p, _)| format!("set_{p}")));
     c.extend(RESULT_FIELDS.iter().map(|s| s.to_string()));
     c
 }
@@ -144,7 +144,7 @@ pub struct SweepReport {
 /// Runs the points of shard `k` of `n` of `plan` on `model` into `out`.
 pub fn run_sweep(
     plan: &Plan,
-    model: Model,
+    model: ModelKind,
     out: &Path,
     (k, n): (usize, usize),
     resume: bool,
@@ -248,23 +248,22 @@ pub fn run_sweep(
 
 /// Runs one point and formats its row. A model that fails to set up gives a row with status
 /// "error" and the reason, so the sweep goes on.
-fn run_point(plan: &Plan, id: usize, model: Model) -> Result<Vec<String>> {
-    let args = plan.args(id, model);
-    let (design, sim) = args.load()?;
+fn run_point(plan: &Plan, id: usize, model: ModelKind) -> Result<Vec<String>> {
+    let (design, sim) = plan.setup_at(id).resolve(model)?;
     let run = RunOptions {
         cycles: plan.cycles,
         ..Default::default()
     };
     let summary = match sim.simulate(&design, &run) {
         Ok(out) => run_summary(
-            &design_label(&plan.design),
+            &plan.setup.label(),
             &design,
             sim.name(),
             &out,
             plan.cycles,
         ),
         Err(e) => serde_json::json!({
-            "design": design_label(&plan.design),
+            "design": plan.setup.label(),
             "name": design.name,
             "model": sim.name(),
             "status": "error",

@@ -1,0 +1,135 @@
+//! The model factory: which model answers ([`ModelKind`]) and a loaded model of either kind
+//! ([`Model`]), whose settings are read once and changed in memory.
+use crate::error::InputError;
+use crate::io::design_file::with_number;
+use crate::params::MODEL_PREFIXES;
+use crate::rod::RodModel;
+use crate::shell::ShellModel;
+use crate::sim::metrics::Thresholds;
+use crate::sim::{DeformOutcome, DeformRequest, RunOptions, SimError, SimOutcome, Simulator};
+use crate::design::Design;
+use nalgebra::Matrix6;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Which model answers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelKind {
+    /// Kirchhoff rod + resistive-force theory (fast).
+    Surrogate,
+    /// Shell of constant-strain triangles in Stokes flow (regularized Stokeslets).
+    Full,
+}
+
+impl ModelKind {
+    /// The name the model reports ([`Simulator::name`]) and its settings prefix.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelKind::Surrogate => "surrogate",
+            ModelKind::Full => "full",
+        }
+    }
+}
+
+/// A loaded model of either kind.
+#[derive(Debug, Clone)]
+pub enum Model {
+    Surrogate(RodModel),
+    Full(ShellModel),
+}
+
+/// The `prefix.`-overrides among `sets`, with the prefix stripped.
+fn prefixed(sets: &[String], prefix: &str) -> Vec<String> {
+    sets.iter()
+        .filter_map(|s| s.trim_start().strip_prefix(prefix).map(str::to_string))
+        .collect()
+}
+
+/// Whether `set` (`path=value`) overrides a model setting rather than the design.
+pub fn is_model_set(set: &str) -> bool {
+    MODEL_PREFIXES.iter().any(|p| set.trim_start().starts_with(p))
+}
+
+impl Model {
+    /// Reads the settings of `kind` (models/surrogate.toml or models/full.toml, and the shared
+    /// models/regimes.toml, searched near `near`) with the overrides among `sets` that start
+    /// with its prefix or `regimes.`; the other model's overrides are ignored, so one command
+    /// line can drive both.
+    pub fn load(kind: ModelKind, near: Option<&Path>, sets: &[String]) -> Result<Model, InputError> {
+        let own = prefixed(sets, &format!("{}.", kind.name()));
+        let mut model = match kind {
+            ModelKind::Surrogate => Model::Surrogate(RodModel::load(near, &own)?),
+            ModelKind::Full => Model::Full(ShellModel::load(near, &own)?),
+        };
+        let regime_sets = prefixed(sets, "regimes.");
+        if !regime_sets.is_empty() {
+            *model.regimes_mut() = Thresholds::load(near, &regime_sets)?;
+        }
+        Ok(model)
+    }
+
+    pub fn kind(&self) -> ModelKind {
+        match self {
+            Model::Surrogate(_) => ModelKind::Surrogate,
+            Model::Full(_) => ModelKind::Full,
+        }
+    }
+
+    /// Sets the model path `path` (with its prefix: `surrogate.`, `full.` or `regimes.`) to
+    /// `v`; a path of the other model is ignored. The settings are checked again.
+    pub fn set(&mut self, path: &str, v: f64) -> Result<(), InputError> {
+        use crate::settings::Validate;
+        if let Some(rest) = path.strip_prefix("regimes.") {
+            let th = self.regimes_mut();
+            *th = with_number(th, "regimes", rest, v)?;
+            return th.validate("regimes");
+        }
+        let Some(rest) = path.strip_prefix(&format!("{}.", self.kind().name())) else {
+            return Ok(());
+        };
+        match self {
+            Model::Surrogate(m) => {
+                m.settings = with_number(&m.settings, "surrogate", rest, v)?;
+                m.settings.validate("surrogate")
+            }
+            Model::Full(m) => {
+                m.settings = with_number(&m.settings, "full", rest, v)?;
+                m.settings.validate("full")
+            }
+        }
+    }
+
+    fn regimes_mut(&mut self) -> &mut Thresholds {
+        match self {
+            Model::Surrogate(m) => &mut m.regimes,
+            Model::Full(m) => &mut m.regimes,
+        }
+    }
+
+    /// The model as a simulator.
+    pub fn simulator(&self) -> &dyn Simulator {
+        match self {
+            Model::Surrogate(m) => m,
+            Model::Full(m) => m,
+        }
+    }
+}
+
+impl Simulator for Model {
+    fn name(&self) -> &'static str {
+        self.kind().name()
+    }
+    fn thresholds(&self) -> Thresholds {
+        self.simulator().thresholds()
+    }
+    fn simulate(&self, design: &Design, run: &RunOptions) -> Result<SimOutcome, SimError> {
+        self.simulator().simulate(design, run)
+    }
+    fn deform(&self, design: &Design, req: &DeformRequest) -> Result<DeformOutcome, SimError> {
+        self.simulator().deform(design, req)
+    }
+    fn resistance(&self, design: &Design) -> Result<Matrix6<f64>, SimError> {
+        self.simulator().resistance(design)
+    }
+}

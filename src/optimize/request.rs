@@ -1,0 +1,214 @@
+//! What a user asks `magswim optimize` for, checked and turned into the swimmer problem.
+use super::problem::{StabilitySpec, SwimmerProblem};
+use crate::design::{Bound, Design};
+use crate::error::{InputError, check_count};
+use crate::model::ModelKind;
+use crate::params::Parameter;
+use crate::setup::Setup;
+use std::path::PathBuf;
+
+/// The design optimized when none is given: the carangiform-like film, the paper's only swimmer
+/// that is stable against tilt on every axis, bi-directional and free of self-contact over its
+/// whole map (SPEC, Table 1), so its optimum is a usable swimmer rather than a regime edge.
+pub const DEFAULT_DESIGN: &str = "designs/carangiform.toml";
+
+/// Largest field when neither the request nor the design file says: 20 mT, the field of the
+/// paper's L0/L study (SPEC: maps over L0/L × Fn at a field of 20 mT).
+pub const DEFAULT_COIL_MAX_MT: f64 = 20.0;
+
+/// The options of one search (the flags of `magswim optimize`).
+#[derive(Debug, Clone)]
+pub struct Request {
+    /// Design to start from.
+    pub design: PathBuf,
+    /// Model that evaluates the candidates.
+    pub model: ModelKind,
+    /// Rerun the best feasible candidates on the full model.
+    pub verify: bool,
+    /// Candidates to verify.
+    pub top: usize,
+    /// Most evaluations, the global start included.
+    pub budget: usize,
+    /// Output directory (default optimize-<design>).
+    pub out: Option<PathBuf>,
+    /// Continue the checkpointed search in `out`.
+    pub resume: bool,
+    /// Bounds replacing the design file's of the same name.
+    pub vary: Vec<Bound>,
+    /// Largest field the coils give [mT] (default: the design file's, else 20).
+    pub coil_max_mt: Option<f64>,
+    /// Axes and angles [deg] of the stability constraint, if any.
+    pub stability: Option<(Vec<char>, Vec<f64>)>,
+    /// Relative tolerance of the stability constraint.
+    pub stability_tolerance: f64,
+    /// Smallest reversal completeness, if reversal is required.
+    pub bidirectional: Option<f64>,
+    /// Points of the global start besides the design.
+    pub starts: usize,
+    /// Most local searches.
+    pub searches: usize,
+    /// Cycles per evaluation.
+    pub cycles: usize,
+    /// Fluid number held during the search.
+    pub fn_: Option<f64>,
+    /// Overrides: path=value, surrogate.key=value, full.key=value.
+    pub set: Vec<String>,
+    /// A sweep directory to compare with.
+    pub baseline: Option<PathBuf>,
+}
+
+/// The default decision variables: L0/L ∈ [0.1, 1], L/W ∈ [1, 8], field ∈ [2 mT, coil max].
+fn default_variables(coil: f64) -> Vec<Bound> {
+    let b = |name: &str, lower, upper| Bound {
+        name: name.into(),
+        lower,
+        upper,
+    };
+    vec![
+        b("l0_over_l", 0.1, 1.0),
+        b("aspect_ratio", 1.0, 8.0),
+        b("field_mt", 2.0, coil),
+    ]
+}
+
+impl Request {
+    /// Checks every option and builds the problem: the swimmer problem, the coil limit and the
+    /// base design.
+    pub fn problem(&self) -> anyhow::Result<(SwimmerProblem, f64, Design)> {
+        check_count("--budget", self.budget, 1, 100_000)?;
+        check_count("--top", self.top, 1, 100)?;
+        check_count("--cycles", self.cycles, 2, 1000)?;
+        check_count("--starts", self.starts, 0, 10_000)?;
+        check_count("--searches", self.searches, 1, 100)?;
+        if !(self.stability_tolerance > 0.0 && self.stability_tolerance <= 10.0) {
+            return Err(InputError::range(
+                "--stability-tolerance",
+                self.stability_tolerance,
+                "(0, 10]",
+            )
+            .into());
+        }
+        if let Some(b) = self.bidirectional {
+            if !(b > 0.0 && b <= 2.0) {
+                return Err(InputError::range("--bidirectional", b, "(0, 2]").into());
+            }
+        }
+        let mut kinds = vec![self.model];
+        if self.verify && self.model != ModelKind::Full {
+            kinds.push(ModelKind::Full);
+        }
+        if self.model != ModelKind::Surrogate {
+            kinds.push(ModelKind::Surrogate);
+        }
+        let fn_: Vec<(Parameter, f64)> = self.fn_.map(|f| (Parameter::Fn, f)).into_iter().collect();
+        let base = Setup::load(&self.design, &self.set, &kinds)
+            .map_err(|e| {
+                anyhow::Error::from(e)
+                    .context(format!("loading design {}", self.design.display()))
+            })?
+            .with(&fn_);
+        let design = base.design()?;
+        base.model(self.model)?;
+        let space = design.optimize.clone().unwrap_or_default();
+        let coil = self
+            .coil_max_mt
+            .or(space.coil_max_mt)
+            .unwrap_or(DEFAULT_COIL_MAX_MT);
+        if !(coil > 0.0 && coil <= 10_000.0) {
+            return Err(InputError::range("--coil-max-mt", coil, "(0, 10000] mT").into());
+        }
+        let mut vars = space.vary.clone();
+        for b in &self.vary {
+            vars.retain(|o| o.name != b.name);
+            vars.push(b.clone());
+        }
+        if vars.is_empty() {
+            vars = default_variables(coil);
+        }
+        if vars.len() > 12 {
+            return Err(InputError::invalid("--vary", "at most 12 decision variables").into());
+        }
+        let mut parameters = Vec::new();
+        for v in &vars {
+            let field = format!("--vary {}", v.name);
+            parameters.push(Parameter::parse(&v.name, &field)?);
+            if !(v.lower.is_finite() && v.upper.is_finite() && v.lower < v.upper) {
+                return Err(InputError::invalid(
+                    field,
+                    format!(
+                        "bounds {}:{} must be finite with lower < upper",
+                        v.lower, v.upper
+                    ),
+                )
+                .into());
+            }
+            if v.name == "mn" {
+                return Err(InputError::invalid(
+                    field,
+                    "vary field_mt instead: the coil limit is on the field",
+                )
+                .into());
+            }
+            if v.name == "field_mt" && v.upper > coil {
+                return Err(InputError::range(
+                    format!("{field} upper bound"),
+                    v.upper,
+                    format!("at most the coil maximum {coil} mT (--coil-max-mt)"),
+                )
+                .into());
+            }
+        }
+        if !vars.iter().any(|v| v.name == "field_mt") && design.field.amplitude_mt > coil {
+            return Err(InputError::range(
+                "field.amplitude_mt",
+                design.field.amplitude_mt,
+                format!("at most the coil maximum {coil} mT (--coil-max-mt)"),
+            )
+            .into());
+        }
+        let stability = self.stability.clone().map(|(axes, angles)| StabilitySpec {
+            axes,
+            angles_deg: angles,
+            tolerance: self.stability_tolerance,
+        });
+        let least = self.starts + 1 + 2 * vars.len() + 1;
+        if self.budget < least {
+            return Err(InputError::range(
+                "--budget",
+                self.budget as f64,
+                format!(
+                    "at least {least}: the global start ({} points) and one iteration ({})",
+                    self.starts + 1,
+                    2 * vars.len() + 1
+                ),
+            )
+            .into());
+        }
+        let p = SwimmerProblem {
+            base,
+            variables: vars,
+            parameters,
+            model: self.model,
+            cycles: self.cycles,
+            stability,
+            bidirectional: self.bidirectional,
+        };
+        // Every bound must give a design that loads: each variable at each bound, the others at
+        // the middle of theirs.
+        let mid: Vec<f64> = p
+            .variables
+            .iter()
+            .map(|v| 0.5 * (v.lower + v.upper))
+            .collect();
+        for (i, v) in p.variables.iter().enumerate() {
+            for bound in [v.lower, v.upper] {
+                let mut x = mid.clone();
+                x[i] = bound;
+                p.setup_at(&x).resolve(self.model).map_err(|e| {
+                    InputError::invalid(format!("--vary {}", v.name), format!("at {bound}: {e:#}"))
+                })?;
+            }
+        }
+        Ok((p, coil, design))
+    }
+}

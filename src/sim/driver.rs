@@ -1,0 +1,200 @@
+//! # The drivers shared by both models: the swimming loop and the quasi-static load ramp
+//!
+//! A model supplies a [`Swimmer`] (its time stepper and what can be read off its state); the
+//! driver steps it through the field protocol cycle by cycle, retries a failed step as 2^m
+//! substeps (m = 1 … `max_step_halvings`), records the trajectory and body frames, checks for
+//! self-contact, tallies the field alignment of the last cycle and classifies the run
+//! ([`crate::sim::metrics`]). What only one model offers (the flow it resolves) hooks in through
+//! a [`SwimObserver`]. Phase order of one step: step (with retries), sample, frame, contact
+//! check, observer, alignment.
+use crate::design::Design;
+use crate::sim::metrics::Thresholds;
+use crate::sim::{Drive, RunOptions, Sample, SimError, SimOutcome, Tally};
+use crate::io::vtk::PolyData;
+use nalgebra::{UnitQuaternion, Vector3};
+
+/// Solver work of a run so far.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Work {
+    pub newton_iterations: usize,
+    pub krylov_iterations: usize,
+    /// Dense factorizations of the step Jacobian.
+    pub factorizations: usize,
+}
+
+/// A model's time stepper, as the swim driver sees it.
+pub trait Swimmer {
+    /// Why a step failed (reported with the diverged status).
+    type Failure: std::fmt::Debug;
+    /// The state a failed step is rolled back to.
+    type Snapshot;
+    /// Advances by `dt` [s] to the field `b` [T] at the new time; `retry` marks the substeps of
+    /// a step being retried.
+    fn step(&mut self, dt: f64, b: &Vector3<f64>, retry: bool) -> Result<(), Self::Failure>;
+    fn snapshot(&self) -> Self::Snapshot;
+    fn restore(&mut self, snapshot: &Self::Snapshot);
+    /// Forgets the step history, so that the next step is one-step (backward Euler).
+    fn reset_history(&mut self);
+    /// A step, retries included, has been taken.
+    fn accepted(&mut self) {}
+    /// Material centroid [m].
+    fn centroid(&self) -> Vector3<f64>;
+    /// Orientation of the body.
+    fn orientation(&self) -> UnitQuaternion<f64>;
+    /// Smallest distance between non-adjacent parts [m].
+    fn min_distance(&self) -> f64;
+    /// Net magnetic moment [A m²].
+    fn net_moment(&self) -> Vector3<f64>;
+    /// The body surface, for output.
+    fn surface(&self) -> PolyData;
+    /// Solver work so far.
+    fn work(&self) -> Work;
+}
+
+/// What a model adds to a run (the driver calls it; `()` adds nothing).
+pub trait SwimObserver<S: ?Sized> {
+    /// After step `step` (1-based) of the last cycle, at time `t`, unless the run stopped there.
+    fn last_cycle_step(&mut self, _swimmer: &mut S, _step: usize, _t: f64, _drive: &Drive) {}
+}
+
+impl<S: ?Sized> SwimObserver<S> for () {}
+
+/// The driver's controls, from the model's settings.
+#[derive(Debug, Clone, Copy)]
+pub struct Controls {
+    pub steps_per_cycle: usize,
+    pub max_step_halvings: usize,
+    pub contact_check_every: usize,
+    pub frames_per_cycle: usize,
+    pub regimes: Thresholds,
+}
+
+/// One step of `dt` from `t0`, retried as 2^m substeps (m = 1 … `halvings`) from the same
+/// state, without history, after a failure; the state is restored if every retry fails.
+pub fn robust_step<S: Swimmer>(
+    s: &mut S,
+    drive: &Drive,
+    t0: f64,
+    dt: f64,
+    halvings: usize,
+) -> Result<(), S::Failure> {
+    let err = match s.step(dt, &drive.value(t0 + dt), false) {
+        Ok(()) => return Ok(()),
+        Err(e) => e,
+    };
+    let snapshot = s.snapshot();
+    for m in 1..=halvings {
+        s.restore(&snapshot);
+        s.reset_history();
+        let n = 1usize << m;
+        let h = dt / n as f64;
+        if (1..=n).all(|k| s.step(h, &drive.value(t0 + h * k as f64), true).is_ok()) {
+            s.reset_history();
+            return Ok(());
+        }
+    }
+    s.restore(&snapshot);
+    Err(err)
+}
+
+/// Swims `design` with `swimmer` under its field protocol for `run.cycles` cycles.
+pub fn swim<S: Swimmer>(
+    swimmer: &mut S,
+    design: &Design,
+    run: &RunOptions,
+    ctl: &Controls,
+    observer: &mut dyn SwimObserver<S>,
+) -> SimOutcome {
+    let drive = Drive::new(design, run);
+    let n = ctl.steps_per_cycle;
+    let dt = design.period() / n as f64;
+    let h = design.thickness();
+    let frame_every = (n / ctl.frames_per_cycle).max(1);
+    let sample = |t: f64, s: &S| {
+        let (c, o) = (s.centroid(), s.orientation());
+        Sample {
+            t,
+            centroid: [c.x, c.y, c.z],
+            orientation: [o.w, o.i, o.j, o.k],
+        }
+    };
+    let mut trajectory = vec![sample(0.0, swimmer)];
+    let mut frames = Vec::new();
+    if run.record_frames {
+        frames.push((0.0, swimmer.surface()));
+    }
+    let mut tally = Tally::new(trajectory[0].centroid[0], swimmer.min_distance());
+    let mut steps = 0usize;
+    'cycles: for cycle in 0..run.cycles {
+        for i in 0..n {
+            let t0 = (cycle * n + i) as f64 * dt;
+            let t = t0 + dt;
+            if let Err(e) = robust_step(swimmer, &drive, t0, dt, ctl.max_step_halvings) {
+                tally.diverged((cycle + 1, t), format!("{e:?}"));
+                break 'cycles;
+            }
+            swimmer.accepted();
+            steps += 1;
+            trajectory.push(sample(t, swimmer));
+            if run.record_frames && (i + 1) % frame_every == 0 {
+                frames.push((t, swimmer.surface()));
+            }
+            if ((i + 1) % ctl.contact_check_every == 0 || i + 1 == n)
+                && tally.contact(swimmer.min_distance(), h, (cycle + 1, t))
+            {
+                break 'cycles;
+            }
+            if cycle + 1 == run.cycles {
+                observer.last_cycle_step(swimmer, i + 1, t, &drive);
+                tally.alignment(&swimmer.net_moment(), &drive.value(t));
+            }
+        }
+        tally.cycle_end(swimmer.centroid().x);
+    }
+    let (metrics, status, at, detail) = tally.finish(
+        h,
+        design.l_bar(),
+        design.frequency(),
+        run.cycles,
+        ctl.regimes,
+    );
+    let work = swimmer.work();
+    let per_step = |k: usize| k as f64 / steps.max(1) as f64;
+    SimOutcome {
+        status,
+        status_at: at,
+        status_detail: detail,
+        metrics,
+        steps,
+        mean_newton_iterations: per_step(work.newton_iterations),
+        trajectory,
+        frames,
+        flow: Vec::new(),
+        flow_samples: Vec::new(),
+        mean_krylov_iterations: per_step(work.krylov_iterations),
+        factorizations: work.factorizations,
+    }
+}
+
+/// Quasi-static loading in steps of the load parameter of at most `max_step` (at least 1 and
+/// at most 400 of them), so that the solution follows the branch connected to the unloaded
+/// state (and snaps where that branch ends), as a slowly increased field would. `solve` takes
+/// the load fraction k/steps, solves from the last equilibrium and returns whether it
+/// converged and its iterations; the ramp stops at the first failure. Returns (converged,
+/// iterations).
+pub fn load_ramp(
+    q_load: f64,
+    max_step: f64,
+    mut solve: impl FnMut(f64) -> Result<(bool, usize), SimError>,
+) -> Result<(bool, usize), SimError> {
+    let ramps = ((q_load / max_step).ceil() as usize).clamp(1, 400);
+    let mut iterations = 0;
+    for k in 1..=ramps {
+        let (converged, its) = solve(k as f64 / ramps as f64)?;
+        iterations += its;
+        if !converged {
+            return Ok((false, iterations));
+        }
+    }
+    Ok((true, iterations))
+}
