@@ -4,8 +4,8 @@
 //!
 //! Run: `cargo bench --bench fsi` (about 5 minutes on 2 cores).
 use criterion::{Criterion, criterion_group, criterion_main};
+use magswim::fsi::FullModel;
 use magswim::io::design_file::load_design;
-use magswim::shell::ShellModel;
 use magswim::sim::{RunOptions, Simulator};
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -15,8 +15,8 @@ fn repo(rel: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
 }
 
-fn model(sets: &[String]) -> ShellModel {
-    ShellModel::load(Some(&repo("designs/x.toml")), sets).unwrap()
+fn model(sets: &[String]) -> FullModel {
+    FullModel::load(Some(&repo("designs/x.toml")), sets).unwrap()
 }
 
 fn one_cycle(c: &mut Criterion) {

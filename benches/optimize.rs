@@ -6,11 +6,11 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use magswim::design::Bound;
 use magswim::model::ModelKind;
-use magswim::params::Parameter;
 use magswim::optimize::problem::{Evaluator, StabilitySpec, SwimmerProblem};
 use magswim::optimize::qp::{LocalModel, trust_step};
 use magswim::optimize::search;
 use magswim::optimize::solver::{Objective, Settings, TrustRegion};
+use magswim::params::Parameter;
 use magswim::setup::Setup;
 use std::path::PathBuf;
 
@@ -63,7 +63,11 @@ fn optimize(c: &mut Criterion) {
     // the loaded setup in memory. Before the setup (a --set text round trip and four file reads
     // per point) this took 86.6 µs on the 2-core VM.
     c.bench_function("evaluation_overhead_design_and_model", |b| {
-        b.iter(|| p.setup_at(&[0.55, 1.0, 20.0]).resolve(ModelKind::Surrogate).unwrap())
+        b.iter(|| {
+            p.setup_at(&[0.55, 1.0, 20.0])
+                .resolve(ModelKind::Surrogate)
+                .unwrap()
+        })
     });
     let mut g = c.benchmark_group("optimize");
     g.sample_size(10);

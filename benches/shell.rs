@@ -3,8 +3,8 @@
 //!
 //! Run: `cargo bench --bench shell`.
 use criterion::{Criterion, criterion_group, criterion_main};
+use magswim::fsi::FullModel;
 use magswim::io::design_file::load_design;
-use magswim::shell::ShellModel;
 use magswim::shell::assembly::ShellAssembly;
 use magswim::shell::element::ShellMaterial;
 use magswim::shell::mesh::mesh_design;
@@ -54,7 +54,7 @@ fn assembly(c: &mut Criterion) {
 fn static_solve(c: &mut Criterion) {
     let path = repo("designs/carangiform.toml");
     let d = load_design(&path, &[]).unwrap();
-    let model = ShellModel::load(Some(&path), &[]).unwrap();
+    let model = FullModel::load(Some(&path), &[]).unwrap();
     let mut g = c.benchmark_group("shell_static_solve");
     g.sample_size(10);
     let req = DeformRequest {

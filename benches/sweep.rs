@@ -35,7 +35,9 @@ fn sweep(c: &mut Criterion) {
             b.iter(|| {
                 run += 1;
                 let out = dir.path().join(format!("run{run}"));
-                pool.install(|| run_sweep(&plan, ModelKind::Surrogate, &out, (0, 1), false).unwrap())
+                pool.install(|| {
+                    run_sweep(&plan, ModelKind::Surrogate, &out, (0, 1), false).unwrap()
+                })
             })
         });
     }

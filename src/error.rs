@@ -46,12 +46,7 @@ impl InputError {
 }
 
 /// Checks that the count `value` of `field` lies in [lo, hi].
-pub fn check_count(
-    field: &str,
-    value: usize,
-    lo: usize,
-    hi: usize,
-) -> Result<(), InputError> {
+pub fn check_count(field: &str, value: usize, lo: usize, hi: usize) -> Result<(), InputError> {
     if (lo..=hi).contains(&value) {
         Ok(())
     } else {

@@ -1,13 +1,16 @@
 //! The model factory: which model answers ([`ModelKind`]) and a loaded model of either kind
-//! ([`Model`]), whose settings are read once and changed in memory.
+//! ([`Model`]), whose settings are read once (from models/surrogate.toml or models/full.toml,
+//! and the shared models/regimes.toml) and changed in memory. The physics modules only define
+//! their settings; every file of models/ is read here.
+use crate::design::Design;
 use crate::error::InputError;
-use crate::io::design_file::with_number;
+use crate::fsi::FullModel;
+use crate::io::design_file::{load_settings, with_number};
 use crate::params::MODEL_PREFIXES;
 use crate::rod::RodModel;
-use crate::shell::ShellModel;
+use crate::settings::Validate;
 use crate::sim::metrics::Thresholds;
 use crate::sim::{DeformOutcome, DeformRequest, RunOptions, SimError, SimOutcome, Simulator};
-use crate::design::Design;
 use nalgebra::Matrix6;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -36,7 +39,42 @@ impl ModelKind {
 #[derive(Debug, Clone)]
 pub enum Model {
     Surrogate(RodModel),
-    Full(ShellModel),
+    Full(FullModel),
+}
+
+/// Reads models/`file` (searched near `near`) with `sets` (prefix stripped) and checks it;
+/// errors name `prefix.key`.
+fn read<T: serde::de::DeserializeOwned + Validate>(
+    file: &str,
+    prefix: &str,
+    near: Option<&Path>,
+    sets: &[String],
+) -> Result<T, InputError> {
+    let t: T = load_settings(file, prefix, near, sets)?;
+    t.validate(prefix)?;
+    Ok(t)
+}
+
+impl RodModel {
+    /// Settings from models/surrogate.toml (searched near `near`) with `surrogate.*` overrides
+    /// (prefix stripped), and the regime thresholds of models/regimes.toml.
+    pub fn load(near: Option<&Path>, sets: &[String]) -> Result<Self, InputError> {
+        Ok(RodModel {
+            settings: read("surrogate.toml", "surrogate", near, sets)?,
+            regimes: read("regimes.toml", "regimes", near, &[])?,
+        })
+    }
+}
+
+impl FullModel {
+    /// Settings from models/full.toml (searched near `near`) with `full.*` overrides (prefix
+    /// stripped), and the regime thresholds of models/regimes.toml.
+    pub fn load(near: Option<&Path>, sets: &[String]) -> Result<Self, InputError> {
+        Ok(FullModel {
+            settings: read("full.toml", "full", near, sets)?,
+            regimes: read("regimes.toml", "regimes", near, &[])?,
+        })
+    }
 }
 
 /// The `prefix.`-overrides among `sets`, with the prefix stripped.
@@ -48,7 +86,9 @@ fn prefixed(sets: &[String], prefix: &str) -> Vec<String> {
 
 /// Whether `set` (`path=value`) overrides a model setting rather than the design.
 pub fn is_model_set(set: &str) -> bool {
-    MODEL_PREFIXES.iter().any(|p| set.trim_start().starts_with(p))
+    MODEL_PREFIXES
+        .iter()
+        .any(|p| set.trim_start().starts_with(p))
 }
 
 impl Model {
@@ -56,15 +96,19 @@ impl Model {
     /// models/regimes.toml, searched near `near`) with the overrides among `sets` that start
     /// with its prefix or `regimes.`; the other model's overrides are ignored, so one command
     /// line can drive both.
-    pub fn load(kind: ModelKind, near: Option<&Path>, sets: &[String]) -> Result<Model, InputError> {
+    pub fn load(
+        kind: ModelKind,
+        near: Option<&Path>,
+        sets: &[String],
+    ) -> Result<Model, InputError> {
         let own = prefixed(sets, &format!("{}.", kind.name()));
         let mut model = match kind {
             ModelKind::Surrogate => Model::Surrogate(RodModel::load(near, &own)?),
-            ModelKind::Full => Model::Full(ShellModel::load(near, &own)?),
+            ModelKind::Full => Model::Full(FullModel::load(near, &own)?),
         };
         let regime_sets = prefixed(sets, "regimes.");
         if !regime_sets.is_empty() {
-            *model.regimes_mut() = Thresholds::load(near, &regime_sets)?;
+            *model.regimes_mut() = read("regimes.toml", "regimes", near, &regime_sets)?;
         }
         Ok(model)
     }
@@ -79,7 +123,6 @@ impl Model {
     /// Sets the model path `path` (with its prefix: `surrogate.`, `full.` or `regimes.`) to
     /// `v`; a path of the other model is ignored. The settings are checked again.
     pub fn set(&mut self, path: &str, v: f64) -> Result<(), InputError> {
-        use crate::settings::Validate;
         if let Some(rest) = path.strip_prefix("regimes.") {
             let th = self.regimes_mut();
             *th = with_number(th, "regimes", rest, v)?;

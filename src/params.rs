@@ -234,7 +234,8 @@ mod tests {
     use super::*;
 
     fn carangiform() -> Design {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/carangiform.toml");
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/carangiform.toml");
         crate::io::design_file::load_design(&path, &[]).unwrap()
     }
 
@@ -281,7 +282,10 @@ mod tests {
             panic!("segments")
         };
         let v = segments[1].direction.unwrap();
-        assert!(v[0] == 0.0 && (v[1] - 1.0).abs() < 1e-15 && v[2].abs() < 1e-15, "{v:?}");
+        assert!(
+            v[0] == 0.0 && (v[1] - 1.0).abs() < 1e-15 && v[2].abs() < 1e-15,
+            "{v:?}"
+        );
         assert!((p.value(&d).unwrap() - 90.0).abs() < 1e-12);
         let out_of_range = Parameter::parse("direction_deg.7.xz", "f").unwrap();
         assert!(apply(&mut d, &[(out_of_range, 0.0)]).is_err());
@@ -306,7 +310,8 @@ mod tests {
     /// the thickness and L0/L are set, Fn after the frequency.
     #[test]
     fn in_memory_equals_file_overrides() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/carangiform.toml");
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/carangiform.toml");
         let by_file = {
             let mut d = crate::io::design_file::load_design(
                 &path,

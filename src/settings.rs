@@ -71,7 +71,12 @@ pub fn within(field: &str, value: &f64, lo: f64, hi: f64) -> Result<(), InputErr
 }
 
 /// Absent, or a finite number in (lo, hi].
-pub fn optional_above(field: &str, value: &Option<f64>, lo: f64, hi: f64) -> Result<(), InputError> {
+pub fn optional_above(
+    field: &str,
+    value: &Option<f64>,
+    lo: f64,
+    hi: f64,
+) -> Result<(), InputError> {
     value.map_or(Ok(()), |v| above(field, &v, lo, hi))
 }
 
@@ -119,11 +124,41 @@ mod tests {
         };
         ok.validate("m").unwrap();
         let cases: [(Outer, &str); 5] = [
-            (Outer { steps: 11, ..ok.clone() }, "m.steps = 11 is out of range: allowed integer in [4, 10]"),
-            (Outer { tol: 0.0, ..ok.clone() }, "m.tol = 0 is out of range: allowed (0, 1]"),
-            (Outer { tol: f64::NAN, ..ok.clone() }, "m.tol = NaN"),
-            (Outer { gap: Some(3.0), ..ok.clone() }, "m.gap = 3 is out of range: allowed (0, 2]"),
-            (Outer { inner: Inner { share: -0.5 }, ..ok.clone() }, "m.inner.share = -0.5 is out of range: allowed [0, 1]"),
+            (
+                Outer {
+                    steps: 11,
+                    ..ok.clone()
+                },
+                "m.steps = 11 is out of range: allowed integer in [4, 10]",
+            ),
+            (
+                Outer {
+                    tol: 0.0,
+                    ..ok.clone()
+                },
+                "m.tol = 0 is out of range: allowed (0, 1]",
+            ),
+            (
+                Outer {
+                    tol: f64::NAN,
+                    ..ok.clone()
+                },
+                "m.tol = NaN",
+            ),
+            (
+                Outer {
+                    gap: Some(3.0),
+                    ..ok.clone()
+                },
+                "m.gap = 3 is out of range: allowed (0, 2]",
+            ),
+            (
+                Outer {
+                    inner: Inner { share: -0.5 },
+                    ..ok.clone()
+                },
+                "m.inner.share = -0.5 is out of range: allowed [0, 1]",
+            ),
         ];
         for (bad, message) in cases {
             let e = bad.validate("m").unwrap_err().to_string();

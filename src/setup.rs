@@ -74,7 +74,10 @@ impl Setup {
             .find(|m| m.kind() == kind)
             .cloned()
             .ok_or_else(|| {
-                InputError::invalid("--model", format!("the {} model was not loaded", kind.name()))
+                InputError::invalid(
+                    "--model",
+                    format!("the {} model was not loaded", kind.name()),
+                )
             })?;
         for (p, v) in &self.params {
             if let Parameter::ModelPath(path) = p {

@@ -1,12 +1,12 @@
 //! Full-order swimming (shell + regularized Stokeslets) against the surrogate and against
 //! itself under refinement. Coarse meshes keep these tests to seconds in release mode.
 mod common;
-use magswim::shell::ShellModel;
+use magswim::fsi::FullModel;
 use magswim::sim::{RunOptions, SimStatus, Simulator};
 
-fn full(sets: &[&str]) -> ShellModel {
+fn full(sets: &[&str]) -> FullModel {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    ShellModel::load(Some(&common::repo("designs/x.toml")), &sets).unwrap()
+    FullModel::load(Some(&common::repo("designs/x.toml")), &sets).unwrap()
 }
 
 fn run(model: &dyn Simulator, design: &magswim::design::Design, cycles: usize) -> (f64, SimStatus) {

@@ -15,7 +15,7 @@ fn disk_resistance_converges_to_oberbeck() {
     );
     let (mu, a) = (d.viscosity(), 0.5 * d.length());
     let errors = |size: f64| {
-        let full = magswim::shell::ShellModel::load(
+        let full = magswim::fsi::FullModel::load(
             Some(&common::repo("designs/x.toml")),
             &[format!("element_size_over_l={size}")],
         )

@@ -1,6 +1,7 @@
 //! Regimes, on-the-fly reversal and stability against tilt (surrogate; the full model shares the
 //! same code paths through the Simulator interface).
 mod common;
+use magswim::numerics::parallel::Par;
 use magswim::sim::{RunOptions, SimStatus, Simulator};
 use magswim::study::reverse::reverse;
 use magswim::study::stability::stability;
@@ -51,7 +52,7 @@ fn unmagnetized_film_is_floppy() {
     let out = run(&d, 2);
     assert_eq!(out.status, SimStatus::Floppy);
     assert!(out.metrics.blpc.abs() < 1e-12);
-    let full = magswim::shell::ShellModel::load(
+    let full = magswim::fsi::FullModel::load(
         Some(&common::repo("designs/x.toml")),
         &[
             "element_size_over_l=0.1".into(),
@@ -81,14 +82,14 @@ fn reversal_of_the_field() {
     let mut d = common::design("designs/carangiform.toml", &[]);
     d.set_mn(526.0).unwrap();
     d.set_fn(5.0).unwrap();
-    let r = reverse(&model, &d, 4, 10, 0.005).unwrap();
+    let r = reverse(&model, &d, 4, 10, 0.005, Par::rayon(0)).unwrap();
     assert!(r.reverses, "{r:?}");
     assert!((r.completeness - 1.0).abs() < 1e-6, "{r:?}");
     assert!(r.cycles_to_reverse.unwrap() <= 2);
     let mut f = common::design("designs/finger-shaped.toml", &[]);
     f.set_mn(191.0).unwrap();
     f.set_fn(5.0).unwrap();
-    let r = reverse(&model, &f, 3, 6, 0.005).unwrap();
+    let r = reverse(&model, &f, 3, 6, 0.005, Par::rayon(0)).unwrap();
     assert!(!r.reverses && r.after_blpc > 0.0, "{r:?}");
 }
 
@@ -101,7 +102,16 @@ fn zero_tilt_reproduces_the_steady_run() {
     d.set_mn(526.0).unwrap();
     d.set_fn(5.0).unwrap();
     let plain = run(&d, 5);
-    let st = stability(&model, &d, &['z'], &[0.0, 30.0, 60.0, 90.0], 5, 0.1).unwrap();
+    let st = stability(
+        &model,
+        &d,
+        &['z'],
+        &[0.0, 30.0, 60.0, 90.0],
+        5,
+        0.1,
+        Par::rayon(0),
+    )
+    .unwrap();
     assert_eq!(st.reference_blpc, plain.metrics.blpc);
     assert_eq!(st.reference_status, "steady");
     assert_eq!(st.runs.len(), 4);

@@ -219,7 +219,7 @@ fn pure_moment_rolls_a_circular_arc() {
 #[test]
 fn magnetic_cantilever_matches_elastica_and_rod() {
     let d = common::design("tests/data/strip.toml", &["material.poisson_ratio=0.0"]);
-    let full = magswim::shell::ShellModel::load(
+    let full = magswim::fsi::FullModel::load(
         Some(&common::repo("designs/x.toml")),
         &["element_size_over_l=0.025".to_string()],
     )
@@ -298,7 +298,7 @@ fn free_free_harmonic_film_bends_in_place() {
 /// limits (measured: 0.913, i.e. 1.095× stiffer), at q = 1, φ = 90°.
 #[test]
 fn poisson_ratio_stiffens_between_beam_and_plate_limits() {
-    let full = magswim::shell::ShellModel::load(
+    let full = magswim::fsi::FullModel::load(
         Some(&common::repo("designs/x.toml")),
         &["element_size_over_l=0.025".to_string()],
     )

@@ -2,8 +2,8 @@
 use super::{DesignArgs, design_label};
 use crate::error::InputError;
 use crate::io::atomic::OutputDir;
-use crate::sim::{Clamp, DeformRequest};
 use crate::sim::Simulator;
+use crate::sim::{Clamp, DeformRequest};
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use serde_json::json;

@@ -3,6 +3,7 @@
 use super::DesignArgs;
 use crate::export::write_spec;
 use crate::model::ModelKind;
+use crate::numerics::parallel::all_threads;
 use crate::study::verify::predict;
 use anyhow::Result;
 use clap::{Args, ValueEnum};
@@ -36,7 +37,7 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         models.push(ModelKind::Full);
     }
     let setup = args.common.setup_for(&models)?;
-    let predictions = predict(&setup, &models, args.cycles)?;
+    let predictions = predict(&setup, &models, args.cycles, all_threads())?;
     let (dir, blpc) = write_spec(
         &setup,
         predictions,

@@ -7,8 +7,8 @@ use crate::io::atomic::OutputDir;
 use crate::io::vtk::pvd_collection;
 use crate::plot::{MapData, write_map};
 use crate::sim::RunOptions;
-use crate::study::flow::{flow_rates, planes, streamlines};
 use crate::sim::Simulator;
+use crate::study::flow::{flow_rates, planes, streamlines};
 use anyhow::{Result, bail};
 use clap::Args;
 use serde_json::json;
@@ -62,7 +62,7 @@ pub fn run(args: &FlowArgs) -> Result<()> {
     for (k, s) in out.flow_samples.iter().enumerate() {
         for p in planes(s, l, args.resolution) {
             let name = format!("flow_{}_{k:03}.vtp", p.name);
-            od.write(&name, p.polydata().to_vtp()?.as_bytes())?;
+            od.write(&name, p.surface().to_vtp()?.as_bytes())?;
             match series.iter_mut().find(|(n, _)| *n == p.name) {
                 Some((_, v)) => v.push((s.t, name)),
                 None => series.push((p.name, vec![(s.t, name)])),

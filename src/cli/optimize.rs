@@ -116,7 +116,11 @@ impl OptimizeArgs {
             budget: self.budget,
             out: self.out.clone(),
             resume: self.resume,
-            vary: self.vary.iter().map(|v| parse_vary(v)).collect::<Result<_, _>>()?,
+            vary: self
+                .vary
+                .iter()
+                .map(|v| parse_vary(v))
+                .collect::<Result<_, _>>()?,
             coil_max_mt: self.coil_max_mt,
             stability,
             stability_tolerance: self.stability_tolerance,

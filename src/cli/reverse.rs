@@ -2,8 +2,8 @@
 //! completely the swimming direction follows.
 use super::{DesignArgs, design_label};
 use crate::error::{InputError, check_count};
-use crate::study::reverse::reverse;
 use crate::sim::Simulator;
+use crate::study::reverse::reverse;
 use anyhow::{Result, bail};
 use clap::Args;
 
@@ -36,6 +36,7 @@ pub fn run(args: &ReverseArgs) -> Result<()> {
         args.at_cycle,
         cycles,
         model.thresholds().floppy_blpc,
+        crate::numerics::parallel::all_threads(),
     )?;
     let mut summary = serde_json::to_value(&r)?;
     summary["design"] = design_label(&args.common.design).into();

@@ -2,8 +2,9 @@
 use super::{DesignArgs, design_label};
 use crate::io::atomic::OutputDir;
 use crate::io::vtk::pvd_collection;
-use crate::sim::{RunOptions, SimOutcome, run_summary};
 use crate::sim::Simulator;
+use crate::sim::{RunOptions, SimOutcome, run_summary};
+use crate::study::flow::planes;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde_json::json;
@@ -71,7 +72,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let run = RunOptions {
         cycles: args.cycles,
         record_frames: args.out.is_some(),
-        flow_resolution: args.flow,
+        flow_at_end: args.flow.is_some(),
         ..Default::default()
     };
     let start = std::time::Instant::now();
@@ -95,8 +96,13 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             entries.push((*t, name));
         }
         od.write("body.pvd", pvd_collection(&entries)?.as_bytes())?;
-        for (plane, pd) in &out.flow {
-            od.write(&format!("flow_{plane}.vtp"), pd.to_vtp()?.as_bytes())?;
+        if let (Some(sample), Some(res)) = (&out.final_flow, args.flow) {
+            for p in planes(sample, design.length(), res) {
+                od.write(
+                    &format!("flow_{}.vtp", p.name),
+                    p.surface().to_vtp()?.as_bytes(),
+                )?;
+            }
         }
         od.write(
             "summary.json",

@@ -3,9 +3,10 @@
 use super::{DesignArgs, design_label};
 use crate::error::{InputError, check_count};
 use crate::io::atomic::OutputDir;
+use crate::numerics::parallel::all_threads;
 use crate::plot::{MapData, write_map};
-use crate::study::stability::stability;
 use crate::sim::Simulator;
+use crate::study::stability::stability;
 use anyhow::{Result, bail};
 use clap::Args;
 use std::path::PathBuf;
@@ -96,6 +97,7 @@ pub fn run(args: &StabilityArgs) -> Result<()> {
         &angles,
         args.cycles,
         args.tolerance,
+        all_threads(),
     )?;
     let wall = start.elapsed().as_secs_f64();
     let mut summary = serde_json::to_value(&st)?;

@@ -1,10 +1,10 @@
 //! `magswim verify`: rerun designs, or the best points of a sweep, on both models and report
 //! how far the surrogate can be trusted.
 use crate::error::{InputError, check_count};
-use crate::model::ModelKind;
-use crate::setup::Setup;
 use crate::io::atomic::OutputDir;
+use crate::model::ModelKind;
 use crate::plot::write_parity;
+use crate::setup::Setup;
 use crate::study::verify::verify;
 use crate::sweep::plan::Plan;
 use crate::sweep::run::{Manifest, column, read_rows};

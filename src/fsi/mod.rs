@@ -1,10 +1,17 @@
-//! # Full-order fluid–structure interaction
+//! # The full model: the shell in Stokes flow
 //!
-//! The Step 2 shell ([`crate::shell`]) in Stokes flow through regularized Stokeslets on its
-//! mesh nodes ([`crate::stokes`]), stepped implicitly in time ([`stepper`]) with Newton–Krylov
-//! solves preconditioned by a reused dense factorization ([`operator`]).
+//! The solid ([`crate::shell`]) in Stokes flow through regularized Stokeslets on its mesh nodes
+//! ([`crate::stokes`]), stepped implicitly in time ([`stepper`]) with Newton–Krylov solves
+//! preconditioned by a reused dense factorization ([`operator`]); swimming runs through the
+//! shared driver ([`run`]), the flow the film makes ([`flow`]), and the [`crate::sim::Simulator`]
+//! face ([`model`]) with its settings ([`settings`]).
+pub mod flow;
+pub mod model;
 pub mod operator;
 pub mod run;
+pub mod settings;
 pub mod stepper;
 
+pub use model::FullModel;
+pub use settings::FullSettings;
 pub use stepper::{FsiOptions, FsiStats, FsiStepper, StepFailure};

@@ -131,10 +131,10 @@ pub fn best_fit_rotation(from: &[Vector3<f64>], to: &[Vector3<f64>]) -> Rotation
 }
 
 impl Preconditioner {
-    /// Workspace for N nodes; no factor yet.
-    pub fn new(nodes: usize) -> Self {
+    /// Workspace for N nodes, factored and applied with `par`; no factor yet.
+    pub fn new(nodes: usize, par: Par) -> Self {
         Preconditioner {
-            lu: DenseLu::new(3 * nodes),
+            lu: DenseLu::new(3 * nodes, par),
             alpha: 0.0,
             x_ref: vec![Vector3::zeros(); nodes],
             rotation: Matrix3::identity(),
@@ -185,7 +185,7 @@ impl Preconditioner {
 
 impl LinOp<f64> for Preconditioner {
     fn apply_scratch(&self, rhs_ncols: usize, _par: Par) -> StackReq {
-        DenseLu::solve_scratch(self.nrows(), rhs_ncols)
+        self.lu.solve_scratch(rhs_ncols)
     }
     fn nrows(&self) -> usize {
         self.lu.lu.nrows()
@@ -282,16 +282,13 @@ mod tests {
             dense[(i, i)] += alpha;
         }
         let v = Mat::from_fn(n, 1, |i, _| ((i * 7919) % 13) as f64 - 6.0);
-        let mut mem = MemBuffer::new(
-            jac.apply_scratch(1, Par::Seq)
-                .or(DenseLu::solve_scratch(n, 1)),
-        );
+        let mut pre = Preconditioner::new(x.len(), Par::Seq);
+        let mut mem = MemBuffer::new(jac.apply_scratch(1, Par::Seq).or(pre.lu.solve_scratch(1)));
         let mut jv = Mat::zeros(n, 1);
         jac.apply(jv.as_mut(), v.as_ref(), Par::Seq, MemStack::new(&mut mem));
         let expected = &dense * &v;
         assert!((&jv - &expected).norm_l2() < 1e-12 * expected.norm_l2());
 
-        let mut pre = Preconditioner::new(x.len());
         pre.refactor(&jac, &x).unwrap();
         pre.track(&x);
         let mut back = Mat::zeros(n, 1);

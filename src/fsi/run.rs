@@ -1,33 +1,37 @@
 //! A swimming run of the full model: the stepper driven through the field protocol, with the
 //! metrics, regimes, frames and flow planes every model reports (see [`crate::sim`]).
 use crate::design::Design;
+use crate::fsi::flow::NodeForces;
 use crate::fsi::operator::best_fit_rotation;
+use crate::fsi::settings::FullSettings;
 use crate::fsi::{FsiOptions, FsiStepper, StepFailure};
-use crate::io::vtk::PolyData;
+use crate::numerics::parallel::{Par, kernel};
 use crate::shell::assembly::ShellAssembly;
 use crate::shell::element::{ShellMaterial, magnetic_moment};
 use crate::shell::mesh::ShellMesh;
-use crate::shell::settings::ShellSettings;
+use crate::sim::Surface;
 use crate::sim::driver::{self, Controls, SwimObserver, Swimmer, Work};
 use crate::sim::{Drive, FlowSample, RunOptions, SimError, SimOutcome, SimStatus};
 use crate::stokes::Stokeslets;
-use crate::study::flow::planes;
 use nalgebra::{UnitQuaternion, Vector3};
 use rayon::prelude::*;
+use std::sync::Arc;
 
-/// The fluid of a run: blob ε = `blob_over_spacing`·h on the mesh spacing h, and the optional
+/// The fluid of a run, its kernels run with `par`: blob ε = `blob_over_spacing`·h on the mesh spacing h, and the optional
 /// wall `wall_gap_over_l`·L below the film's lowest point.
 pub fn fluid_for(
     mesh: &ShellMesh,
     x: &[Vector3<f64>],
     design: &Design,
-    s: &ShellSettings,
+    s: &FullSettings,
+    par: Par,
 ) -> Stokeslets {
     let lowest = x.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
     Stokeslets {
         eps: s.blob_over_spacing * mesh.mean_spacing(),
         mu: design.viscosity(),
         wall_z: s.wall_gap_over_l.map(|g| lowest - g * design.length()),
+        par,
     }
 }
 
@@ -47,18 +51,22 @@ fn node_weights(mesh: &ShellMesh) -> Vec<f64> {
 
 /// Smallest distance between mid-surface nodes more than three thicknesses apart in the reference
 /// film (nodes closer than that are neighbours on the film, not contacts) [m].
-fn min_node_distance(reference: &[Vector3<f64>], x: &[Vector3<f64>], h: f64) -> f64 {
+fn min_node_distance(reference: &[Vector3<f64>], x: &[Vector3<f64>], h: f64, par: Par) -> f64 {
     let exclusion2 = (3.0 * h).powi(2);
-    (0..x.len())
-        .into_par_iter()
-        .map(|i| {
-            (i + 1..x.len())
-                .filter(|&j| (reference[i] - reference[j]).norm_squared() > exclusion2)
-                .map(|j| (x[i] - x[j]).norm_squared())
-                .fold(f64::INFINITY, f64::min)
-        })
-        .reduce(|| f64::INFINITY, f64::min)
-        .sqrt()
+    let nearest = |i: usize| {
+        (i + 1..x.len())
+            .filter(|&j| (reference[i] - reference[j]).norm_squared() > exclusion2)
+            .map(|j| (x[i] - x[j]).norm_squared())
+            .fold(f64::INFINITY, f64::min)
+    };
+    match kernel(par) {
+        Par::Seq => (0..x.len()).map(nearest).fold(f64::INFINITY, f64::min),
+        _ => (0..x.len())
+            .into_par_iter()
+            .map(nearest)
+            .reduce(|| f64::INFINITY, f64::min),
+    }
+    .sqrt()
 }
 
 /// Net magnetic moment of the film at `x` [A m²].
@@ -79,8 +87,8 @@ fn net_moment(mesh: &ShellMesh, x: &[Vector3<f64>]) -> Vector3<f64> {
 }
 
 /// The deformed film for VTK, with the magnetization of each triangle.
-fn film(mesh: &ShellMesh, x: &[Vector3<f64>]) -> PolyData {
-    let mut pd = PolyData {
+fn film(mesh: &ShellMesh, x: &[Vector3<f64>]) -> Surface {
+    let mut pd = Surface {
         points: x.iter().map(|p| [p.x, p.y, p.z]).collect(),
         polygons: mesh.triangles.iter().map(|t| t.to_vec()).collect(),
         ..Default::default()
@@ -99,6 +107,7 @@ struct FullSwimmer<'a> {
     /// Node weights of the material centroid.
     weights: Vec<f64>,
     thickness: f64,
+    par: Par,
 }
 
 impl FullSwimmer<'_> {
@@ -106,15 +115,17 @@ impl FullSwimmer<'_> {
         x.iter().zip(&self.weights).map(|(p, w)| p * *w).sum()
     }
 
-    /// The flow's sources at time `t`: the nodes, and the forces they exert on the fluid.
+    /// The flow at time `t`: the nodes, and the forces they exert on the fluid.
     fn flow_sample(&mut self, drive: &Drive, t: f64) -> FlowSample {
         let x = self.stepper.x.clone();
         FlowSample {
             t,
-            forces: self.stepper.fluid_forces(&x, &drive.value(t)),
             centroid: self.centroid_of(&x),
-            points: x,
-            fluid: *self.stepper.fluid(),
+            field: Arc::new(NodeForces {
+                forces: self.stepper.fluid_forces(&x, &drive.value(t)),
+                points: x,
+                fluid: *self.stepper.fluid(),
+            }),
         }
     }
 }
@@ -145,12 +156,12 @@ impl Swimmer for FullSwimmer<'_> {
         UnitQuaternion::from_rotation_matrix(&best_fit_rotation(&self.mesh.nodes, &self.stepper.x))
     }
     fn min_distance(&self) -> f64 {
-        min_node_distance(&self.mesh.nodes, &self.stepper.x, self.thickness)
+        min_node_distance(&self.mesh.nodes, &self.stepper.x, self.thickness, self.par)
     }
     fn net_moment(&self) -> Vector3<f64> {
         net_moment(self.mesh, &self.stepper.x)
     }
-    fn surface(&self) -> PolyData {
+    fn surface(&self) -> Surface {
         film(self.mesh, &self.stepper.x)
     }
     fn work(&self) -> Work {
@@ -182,7 +193,7 @@ impl SwimObserver<FullSwimmer<'_>> for FlowFrames {
 pub fn swim(
     mesh: &ShellMesh,
     design: &Design,
-    s: &ShellSettings,
+    s: &FullSettings,
     regimes: crate::sim::metrics::Thresholds,
     run: &RunOptions,
 ) -> Result<SimOutcome, SimError> {
@@ -193,6 +204,7 @@ pub fn swim(
     };
     let mut asm = ShellAssembly::new(mesh).map_err(|e| SimError::Setup(e.to_string()))?;
     asm.bending = s.bending;
+    asm.par = run.par;
     let weights = node_weights(mesh);
     let c0: Vector3<f64> = mesh.nodes.iter().zip(&weights).map(|(p, w)| p * *w).sum();
     let x0: Vec<Vector3<f64>> = mesh
@@ -200,7 +212,7 @@ pub fn swim(
         .iter()
         .map(|p| c0 + run.initial_rotation * (p - c0))
         .collect();
-    let fluid = fluid_for(mesh, &x0, design, s);
+    let fluid = fluid_for(mesh, &x0, design, s, run.par);
     fluid.check().map_err(|e| SimError::Setup(e.to_string()))?;
     let opts = FsiOptions {
         newton_tol: s.swim_newton_tol,
@@ -208,12 +220,14 @@ pub fn swim(
         krylov_tol: s.krylov_tol,
         krylov_max_iter: s.krylov_max_iter,
         length: design.length(),
+        par: run.par,
     };
     let mut swimmer = FullSwimmer {
         mesh,
         stepper: FsiStepper::new(mesh, mat, asm, fluid, opts, x0),
         weights,
         thickness: design.thickness(),
+        par: run.par,
     };
     let controls = Controls {
         steps_per_cycle: s.steps_per_cycle,
@@ -230,14 +244,9 @@ pub fn swim(
     };
     let mut out = driver::swim(&mut swimmer, design, run, &controls, &mut flow_frames);
     out.flow_samples = flow_frames.samples;
-    if let Some(res) = run.flow_resolution {
-        if out.status != SimStatus::Diverged {
-            let t_end = out.trajectory.last().map_or(0.0, |p| p.t);
-            out.flow = planes(&swimmer.flow_sample(&Drive::new(design, run), t_end), design.length(), res)
-                .iter()
-                .map(|p| (p.name.to_string(), p.polydata()))
-                .collect();
-        }
+    if run.flow_at_end && out.status != SimStatus::Diverged {
+        let t_end = out.trajectory.last().map_or(0.0, |p| p.t);
+        out.final_flow = Some(swimmer.flow_sample(&Drive::new(design, run), t_end));
     }
     Ok(out)
 }

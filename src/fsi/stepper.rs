@@ -13,6 +13,7 @@
 //! [`Preconditioner`]: a dense LU of the Jacobian reused across steps and Newton iterations, and
 //! refreshed only when BiCGSTAB needs more than `krylov_max_iter` iterations.
 use crate::fsi::operator::{Jacobian, Preconditioner, to_column};
+use crate::numerics::parallel::kernel;
 use crate::shell::assembly::ShellAssembly;
 use crate::shell::element::ShellMaterial;
 use crate::shell::mesh::ShellMesh;
@@ -36,6 +37,8 @@ pub struct FsiOptions {
     pub krylov_max_iter: usize,
     /// Body length L [m], the scale of `newton_tol`.
     pub length: f64,
+    /// Parallelism of the dense kernels (the fluid's own is [`Stokeslets::par`]).
+    pub par: Par,
 }
 
 /// Why a step failed.
@@ -100,7 +103,7 @@ impl<'a> FsiStepper<'a> {
             prev: x0.clone(),
             has_prev: false,
             mobility: Mat::zeros(3 * n, 3 * n),
-            pre: Preconditioner::new(n),
+            pre: Preconditioner::new(n, opts.par),
             y: x0.clone(),
             xhat: x0.clone(),
             x: x0,
@@ -176,7 +179,7 @@ impl<'a> FsiStepper<'a> {
                 self.mobility.as_ref(),
                 self.col.as_ref(),
                 -1.0,
-                Par::rayon(0),
+                kernel(self.opts.par),
             );
             for (k, (y, xh)) in self.y.iter().zip(&self.xhat).enumerate() {
                 for d in 0..3 {
@@ -241,7 +244,13 @@ impl<'a> FsiStepper<'a> {
                 dim: jac.mobility.nrows(),
             };
             let mem = self.mem.get_or_insert_with(|| {
-                MemBuffer::new(bicgstab_scratch(ident, &self.pre, &jac, 1, Par::rayon(0)))
+                MemBuffer::new(bicgstab_scratch(
+                    ident,
+                    &self.pre,
+                    &jac,
+                    1,
+                    kernel(self.opts.par),
+                ))
             });
             let mut params = BicgParams::default();
             params.initial_guess = InitialGuessStatus::MaybeNonZero;
@@ -251,7 +260,7 @@ impl<'a> FsiStepper<'a> {
             self.pre.apply(
                 self.delta.as_mut(),
                 self.rhs.as_ref(),
-                Par::rayon(0),
+                kernel(self.opts.par),
                 MemStack::new(mem),
             );
             let result = bicgstab(
@@ -262,7 +271,7 @@ impl<'a> FsiStepper<'a> {
                 self.rhs.as_ref(),
                 params,
                 |_| {},
-                Par::rayon(0),
+                kernel(self.opts.par),
                 MemStack::new(mem),
             );
             match result {
@@ -325,6 +334,7 @@ mod tests {
             krylov_tol: 1e-8,
             krylov_max_iter: 30,
             length: d.length(),
+            par: crate::numerics::parallel::all_threads(),
         };
         let asm = ShellAssembly::new(&mesh).unwrap();
         let mut st = FsiStepper::new(&mesh, mat, asm, fluid, opts, mesh.nodes.clone());

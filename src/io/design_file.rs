@@ -120,10 +120,7 @@ pub fn set_value(table: &mut Table, path: &str, value: Value) -> Result<(), Inpu
             Value::Table(t) => t,
             Value::Array(a) => return set_in_array(a, &keys, path, value),
             _ => {
-                return Err(InputError::invalid(
-                    path,
-                    format!("{key:?} is not a table"),
-                ));
+                return Err(InputError::invalid(path, format!("{key:?} is not a table")));
             }
         };
     }
@@ -144,9 +141,9 @@ fn set_in_array(
         .ok_or_else(|| InputError::invalid(path, "an array needs a numeric index"))?;
     let idx: usize = keys[at].parse().expect("checked above");
     let len = array.len();
-    let slot = array.get_mut(idx).ok_or_else(|| {
-        InputError::range(path, idx as f64, format!("array index in [0, {len})"))
-    })?;
+    let slot = array
+        .get_mut(idx)
+        .ok_or_else(|| InputError::range(path, idx as f64, format!("array index in [0, {len})")))?;
     let rest = &keys[at + 1..];
     match (slot, rest.is_empty()) {
         (slot, true) => *slot = value,

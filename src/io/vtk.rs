@@ -1,9 +1,10 @@
-//! Hand-written ParaView output: [`PolyData`] as legacy VTK (`.vtk`) or XML VTK (`.vtp`) text,
+//! Hand-written ParaView output: a [`Surface`] as legacy VTK (`.vtk`) or XML VTK (`.vtp`) text,
 //! and `.pvd` collections for time series (which ParaView reads only with XML VTK members).
 
+pub use crate::sim::Surface;
 use std::fmt::{self, Display, Write};
 
-/// Why a [`PolyData`] or collection could not be written.
+/// Why a [`Surface`] or collection could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum VtkError {
     #[error("array {array:?}: expected {expected} values, got {got}")]
@@ -40,24 +41,7 @@ pub enum VtkError {
     LegacyInPvd(String),
 }
 
-/// A polygonal surface or polyline with point data, for ParaView.
-#[derive(Debug, Clone, Default)]
-pub struct PolyData {
-    pub points: Vec<[f64; 3]>,
-    /// Polygons as point-index lists (triangles, quads).
-    pub polygons: Vec<Vec<usize>>,
-    /// Polylines as point-index lists.
-    pub lines: Vec<Vec<usize>>,
-    /// Named scalar point data (one value per point).
-    pub point_scalars: Vec<(String, Vec<f64>)>,
-    /// Named vector point data (one `[f64; 3]` per point).
-    pub point_vectors: Vec<(String, Vec<[f64; 3]>)>,
-    /// Named scalar cell data, one value per cell in VTK's cell order: all `lines` first, then
-    /// all `polygons` (VTK numbers POLYDATA cells as vertices, lines, polygons, strips).
-    pub cell_scalars: Vec<(String, Vec<f64>)>,
-}
-
-impl PolyData {
+impl Surface {
     /// Legacy VTK text (version 3.0 header, ASCII, DATASET POLYDATA).
     ///
     /// ParaView loads every array; plain VTK readers load only the first SCALARS and VECTORS
@@ -245,7 +229,7 @@ impl PolyData {
 }
 
 /// A ParaView `.pvd` collection listing `(time, file name)` pairs, file names relative to the
-/// `.pvd`. Members must be XML VTK files (e.g. from [`PolyData::to_vtp`]); legacy `.vtk` names
+/// `.pvd`. Members must be XML VTK files (e.g. from [`Surface::to_vtp`]); legacy `.vtk` names
 /// and non-finite times are rejected.
 pub fn pvd_collection(entries: &[(f64, String)]) -> Result<String, VtkError> {
     check_finite("timestep", entries.iter().map(|(t, _)| *t))?;
@@ -398,8 +382,8 @@ mod tests {
     use super::*;
 
     /// Unit square quad (points 0..4) plus a two-segment line through a fifth point.
-    fn sample() -> PolyData {
-        PolyData {
+    fn sample() -> Surface {
+        Surface {
             points: vec![
                 [0.0, 0.0, 0.0],
                 [1.0, 0.0, 0.0],
@@ -482,7 +466,7 @@ LOOKUP_TABLE default
 
     #[test]
     fn points_only_has_no_cell_or_data_sections() {
-        let data = PolyData {
+        let data = Surface {
             points: vec![[1.0, 2.0, 3.0]],
             ..Default::default()
         };

@@ -1,5 +1,6 @@
 //! Dense LU (faer, partial pivoting) factored in place and kept for repeated solves, with its
 //! workspace allocated once.
+use crate::numerics::parallel::kernel;
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::lu::partial_pivoting::{factor, solve};
 use faer::perm::PermRef;
@@ -20,11 +21,13 @@ pub struct DenseLu {
     fwd: Vec<usize>,
     bwd: Vec<usize>,
     mem: MemBuffer,
+    /// How the factorization and the solves run.
+    par: Par,
 }
 
 impl DenseLu {
-    /// Zero n×n matrix and the factorization workspace.
-    pub fn new(n: usize) -> Self {
+    /// Zero n×n matrix and the factorization workspace, factored and solved with `par`.
+    pub fn new(n: usize, par: Par) -> Self {
         DenseLu {
             lu: Mat::zeros(n, n),
             fwd: vec![0; n],
@@ -32,20 +35,21 @@ impl DenseLu {
             mem: MemBuffer::new(factor::lu_in_place_scratch::<usize, f64>(
                 n,
                 n,
-                Par::rayon(0),
+                par,
                 Default::default(),
             )),
+            par,
         }
     }
 
-    /// Factors [`DenseLu::lu`] in place on all rayon threads (about 1.6× faster than sequential
+    /// Factors [`DenseLu::lu`] in place (on all rayon threads about 1.6× faster than sequential
     /// on two idle cores at n = 6000), then rejects unusable pivots.
     pub fn factor(&mut self) -> Result<(), SingularPivot> {
         factor::lu_in_place(
             self.lu.as_mut(),
             &mut self.fwd,
             &mut self.bwd,
-            Par::rayon(0),
+            kernel(self.par),
             MemStack::new(&mut self.mem),
             Default::default(),
         );
@@ -66,14 +70,14 @@ impl DenseLu {
     }
 
     /// Workspace of [`DenseLu::solve_in_place`] for `k` right-hand sides.
-    pub fn solve_scratch(n: usize, k: usize) -> StackReq {
-        solve::solve_in_place_scratch::<usize, f64>(n, k, Par::rayon(0))
+    pub fn solve_scratch(&self, k: usize) -> StackReq {
+        solve::solve_in_place_scratch::<usize, f64>(self.lu.nrows(), k, self.par)
     }
 
     /// Solves with the factors of the last [`DenseLu::factor`], overwriting `rhs`.
     pub fn solve_in_place(&self, rhs: MatMut<'_, f64>, stack: &mut MemStack) {
         let perm = PermRef::new_checked(&self.fwd, &self.bwd, self.fwd.len());
         let lu = self.lu.as_ref();
-        solve::solve_in_place_with_conj(lu, lu, perm, Conj::No, rhs, Par::rayon(0), stack);
+        solve::solve_in_place_with_conj(lu, lu, perm, Conj::No, rhs, kernel(self.par), stack);
     }
 }

@@ -2,5 +2,6 @@
 pub mod banded;
 pub mod dense;
 pub mod local;
+pub mod parallel;
 pub mod so3;
 pub mod sparse;

@@ -40,4 +40,3 @@ pub fn baseline(problem: &SwimmerProblem, dir: &std::path::Path) -> Result<Value
         json!({"sweep": dir, "points": rows.len(), "steady_points": steady.len(), "best_feasible_blpc": null}),
     )
 }
-

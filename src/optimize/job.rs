@@ -12,6 +12,7 @@ use crate::error::InputError;
 use crate::export::write_spec;
 use crate::io::atomic::write_atomic;
 use crate::model::ModelKind;
+use crate::numerics::parallel::all_threads;
 use crate::plot::write_parity;
 use crate::setup::Setup;
 use crate::study::verify::{VerifyRow, predict, verify};
@@ -243,7 +244,7 @@ pub fn run(args: &Request) -> Result<Job> {
     let winner = problem.setup_at(&best.x);
     let predictions = match &verification {
         Some((rows, _)) => rows[0].predictions.clone(),
-        None => predict(&winner, &[ModelKind::Surrogate], args.cycles)?,
+        None => predict(&winner, &[ModelKind::Surrogate], args.cycles, all_threads())?,
     };
     let (best_dir, _) = write_spec(&winner, predictions, args.cycles, extra, &out.join("best"))?;
     summary["export"] = json!(best_dir);

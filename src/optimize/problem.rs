@@ -2,6 +2,7 @@
 //! that are ≥ 0 when satisfied, and the swimmer problem that answers with simulations.
 use crate::design::Bound;
 use crate::model::ModelKind;
+use crate::numerics::parallel::Par;
 use crate::params::{Parameter, describe};
 use crate::setup::Setup;
 use crate::sim::metrics::regime_margins;
@@ -74,7 +75,11 @@ fn capped(m: f64) -> f64 {
 impl SwimmerProblem {
     /// The parameters and values of point `x`.
     pub fn point(&self, x: &[f64]) -> Vec<(Parameter, f64)> {
-        self.parameters.iter().cloned().zip(x.iter().copied()).collect()
+        self.parameters
+            .iter()
+            .cloned()
+            .zip(x.iter().copied())
+            .collect()
     }
 
     /// The setup of point `x`.
@@ -104,11 +109,13 @@ impl Evaluator for SwimmerProblem {
 
     /// Margins: clearance = min distance of non-adjacent parts / h − 1; steady, follows_field
     /// and propels from [`regime_margins`]; stability and bidirectional as in their studies.
+    /// Every run is sequential: the optimizer evaluates its points in parallel.
     fn evaluate(&self, x: &[f64]) -> Result<Outcome> {
         let (design, sim) = self.setup_at(x).resolve(self.model)?;
         let th = sim.thresholds();
         let run = RunOptions {
             cycles: self.cycles,
+            par: Par::Seq,
             ..Default::default()
         };
         let out = sim.simulate(&design, &run)?;
@@ -128,12 +135,13 @@ impl Evaluator for SwimmerProblem {
                 &s.angles_deg,
                 self.cycles,
                 s.tolerance,
+                Par::Seq,
             )?;
             constraints.push(capped(st.margin));
         }
         if let Some(min) = self.bidirectional {
             let at = self.cycles.max(2);
-            let r = reverse(&sim, &design, at, 2 * at, th.floppy_blpc)?;
+            let r = reverse(&sim, &design, at, 2 * at, th.floppy_blpc, Par::Seq)?;
             constraints.push(capped(r.completeness - min));
         }
         let stopped = matches!(out.status, SimStatus::Diverged);

@@ -128,4 +128,3 @@ pub fn report(
     )?;
     Ok(md)
 }
-

@@ -103,8 +103,7 @@ impl Request {
         let fn_: Vec<(Parameter, f64)> = self.fn_.map(|f| (Parameter::Fn, f)).into_iter().collect();
         let base = Setup::load(&self.design, &self.set, &kinds)
             .map_err(|e| {
-                anyhow::Error::from(e)
-                    .context(format!("loading design {}", self.design.display()))
+                anyhow::Error::from(e).context(format!("loading design {}", self.design.display()))
             })?
             .with(&fn_);
         let design = base.design()?;

@@ -1,6 +1,5 @@
 //! The surrogate as a [`Simulator`]: swimming runs, static deformation, rigid resistance.
 use crate::design::Design;
-use crate::io::vtk::PolyData;
 use crate::numerics::so3::exp;
 use crate::rod::assembly::Anchor;
 use crate::rod::body::{Bend, RodBody};
@@ -9,9 +8,12 @@ use crate::rod::settings::RodSettings;
 use crate::rod::state::RodState;
 use crate::rod::statics::solve_static;
 use crate::rod::stepper::{StepFailure, Stepper};
-use crate::sim::metrics::Thresholds;
+use crate::sim::Surface;
 use crate::sim::driver::{Controls, Swimmer, Work, load_ramp, swim};
-use crate::sim::{Clamp, DeformOutcome, DeformRequest, RunOptions, SimError, SimOutcome, Simulator};
+use crate::sim::metrics::Thresholds;
+use crate::sim::{
+    Clamp, DeformOutcome, DeformRequest, RunOptions, SimError, SimOutcome, Simulator,
+};
 use nalgebra::{Matrix6, UnitQuaternion, Vector3};
 
 /// Kirchhoff rod + RFT + hard-magnetic torques.
@@ -24,8 +26,8 @@ pub struct RodModel {
 
 /// Ribbon surface of the rod for VTK: one quad per segment, with magnetization and part as cell
 /// data.
-pub fn surface(body: &RodBody, q: &RodState) -> PolyData {
-    let mut pd = PolyData::default();
+pub fn surface(body: &RodBody, q: &RodState) -> Surface {
+    let mut pd = Surface::default();
     let mut mag = Vec::new();
     let mut part = Vec::new();
     for (e, s) in body.segs.iter().enumerate() {
@@ -46,17 +48,6 @@ pub fn surface(body: &RodBody, q: &RodState) -> PolyData {
     pd.cell_scalars.push(("magnetization_ka_per_m".into(), mag));
     pd.cell_scalars.push(("part".into(), part));
     pd
-}
-
-impl RodModel {
-    /// Settings from models/surrogate.toml (searched near `near`) with `surrogate.*` overrides
-    /// (prefix stripped), and the regime thresholds of models/regimes.toml.
-    pub fn load(near: Option<&std::path::Path>, sets: &[String]) -> Result<Self, crate::error::InputError> {
-        Ok(RodModel {
-            settings: RodSettings::load(near, sets)?,
-            regimes: Thresholds::load(near, &[])?,
-        })
-    }
 }
 
 /// Clamp of segment `seg` to `frame` at its end node: a bend over half the segment length.
@@ -128,7 +119,7 @@ impl Swimmer for RodSwimmer<'_> {
     fn net_moment(&self) -> Vector3<f64> {
         self.stepper.state.net_moment(self.body)
     }
-    fn surface(&self) -> PolyData {
+    fn surface(&self) -> Surface {
         surface(self.body, &self.stepper.state)
     }
     fn work(&self) -> Work {

@@ -1,12 +1,10 @@
-//! Numerical and drag settings of the surrogate, read from models/surrogate.toml.
+//! Numerical and drag settings of the surrogate, read from models/surrogate.toml
+//! ([`crate::model`] reads them).
 //!
 //! `--set surrogate.<key>=value` overrides any of them (e.g. `surrogate.drag.broadside_factor=1.2`).
 //! Every field is required in the file; its allowed range is written beside it.
-use crate::error::InputError;
-use crate::io::design_file::load_settings;
-use crate::settings::{Validate, validated_settings};
+use crate::settings::validated_settings;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 
 validated_settings! {
     /// Numerical knobs of the rod model.
@@ -61,15 +59,5 @@ validated_settings! {
         pub chiral_factor: f64 => within(0.0, 1e3),
         /// Smallest ln(L/r) used, so that short wide bodies keep positive coefficients.
         pub min_log: f64 => above(0.0, 100.0),
-    }
-}
-
-impl RodSettings {
-    /// Loads models/surrogate.toml (searched as for other models), applies `surrogate.*`
-    /// overrides (prefix stripped) and checks every field.
-    pub fn load(near: Option<&Path>, sets: &[String]) -> Result<Self, InputError> {
-        let settings: RodSettings = load_settings("surrogate.toml", "surrogate", near, sets)?;
-        settings.validate("surrogate")?;
-        Ok(settings)
     }
 }

@@ -1,15 +1,26 @@
 //! Sparse assembly of the shell's energy, gradient and Hessian over node blocks of three
 //! unknowns, and the linear solve with clamped nodes (faer sparse LU, pattern analysed once).
 use crate::numerics::local::Local;
+use crate::numerics::parallel::{Par, all_threads, kernel};
 use crate::numerics::sparse::{SolveError, SparseLu};
 use crate::shell::element::{self, ShellMaterial};
 use crate::shell::mesh::ShellMesh;
-use crate::shell::settings::Bending;
 use faer::reborrow::ReborrowMut;
 use faer::{MatMut, MatRef};
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
+
+/// Bending formulations of the shell (see [`crate::shell::element`]).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Bending {
+    /// Per-triangle discrete shape operator with the full plate energy (default).
+    ShapeOperator,
+    /// Discrete-shell hinges (mesh-dependent; kept for comparison).
+    Hinge,
+}
 
 /// Workspace for one mesh: gradient, Hessian blocks, and the factorization pattern.
 pub struct ShellAssembly {
@@ -23,6 +34,8 @@ pub struct ShellAssembly {
     patch_slots: Vec<[usize; 36]>,
     /// Bending formulation.
     pub bending: Bending,
+    /// Parallelism of [`ShellAssembly::dense_times_hess`] (default: all rayon threads).
+    pub par: Par,
     pairs: Vec<(usize, usize)>,
     /// For each block column j: the slots (i, j) in it, with their row block i.
     columns: Vec<Vec<(usize, usize)>>,
@@ -115,6 +128,7 @@ impl ShellAssembly {
             patches,
             patch_slots,
             bending: Bending::ShapeOperator,
+            par: all_threads(),
             grad: vec![Vector3::zeros(); n],
             hess: vec![Matrix3::zeros(); pairs.len()],
             values: vec![0.0; entries.len()],
@@ -233,33 +247,44 @@ impl ShellAssembly {
         }
     }
 
-    /// out = A H for a dense 3N-column matrix A (column-major), in parallel over block columns.
+    /// out = A H for a dense 3N-column matrix A (column-major), one block column per task
+    /// ([`ShellAssembly::par`]).
     pub fn dense_times_hess(&self, a: MatRef<'_, f64>, out: MatMut<'_, f64>) {
-        out.par_col_chunks_mut(3)
-            .zip(self.columns.par_iter())
-            .for_each(|(mut block, column)| {
-                block.fill(0.0);
-                for &(slot, i) in column {
-                    let h = &self.hess[slot];
-                    for q in 0..3 {
-                        let dst = block
-                            .rb_mut()
-                            .col_mut(q)
-                            .try_as_col_major_mut()
-                            .expect("column");
-                        let dst = dst.as_slice_mut();
-                        for p in 0..3 {
-                            let c = h[(p, q)];
-                            if c != 0.0 {
-                                let src = a.col(3 * i + p).try_as_col_major().expect("column");
-                                for (d, s) in dst.iter_mut().zip(src.as_slice()) {
-                                    *d += c * s;
-                                }
+        let fill = |(mut block, column): (MatMut<'_, f64>, &Vec<(usize, usize)>)| {
+            block.fill(0.0);
+            for &(slot, i) in column {
+                let h = &self.hess[slot];
+                for q in 0..3 {
+                    let dst = block
+                        .rb_mut()
+                        .col_mut(q)
+                        .try_as_col_major_mut()
+                        .expect("column");
+                    let dst = dst.as_slice_mut();
+                    for p in 0..3 {
+                        let c = h[(p, q)];
+                        if c != 0.0 {
+                            let src = a.col(3 * i + p).try_as_col_major().expect("column");
+                            for (d, s) in dst.iter_mut().zip(src.as_slice()) {
+                                *d += c * s;
                             }
                         }
                     }
                 }
-            });
+            }
+        };
+        match kernel(self.par) {
+            Par::Seq => {
+                let mut out = out;
+                for (j, column) in self.columns.iter().enumerate() {
+                    fill((out.rb_mut().subcols_mut(3 * j, 3), column));
+                }
+            }
+            _ => out
+                .par_col_chunks_mut(3)
+                .zip(self.columns.par_iter())
+                .for_each(fill),
+        }
     }
 
     /// Largest gradient component over free nodes [N].

@@ -9,8 +9,7 @@
 //! check, observer, alignment.
 use crate::design::Design;
 use crate::sim::metrics::Thresholds;
-use crate::sim::{Drive, RunOptions, Sample, SimError, SimOutcome, Tally};
-use crate::io::vtk::PolyData;
+use crate::sim::{Drive, RunOptions, Sample, SimError, SimOutcome, Surface, Tally};
 use nalgebra::{UnitQuaternion, Vector3};
 
 /// Solver work of a run so far.
@@ -46,7 +45,7 @@ pub trait Swimmer {
     /// Net magnetic moment [A m²].
     fn net_moment(&self) -> Vector3<f64>;
     /// The body surface, for output.
-    fn surface(&self) -> PolyData;
+    fn surface(&self) -> Surface;
     /// Solver work so far.
     fn work(&self) -> Work;
 }
@@ -169,7 +168,7 @@ pub fn swim<S: Swimmer>(
         mean_newton_iterations: per_step(work.newton_iterations),
         trajectory,
         frames,
-        flow: Vec::new(),
+        final_flow: None,
         flow_samples: Vec::new(),
         mean_krylov_iterations: per_step(work.krylov_iterations),
         factorizations: work.factorizations,

@@ -2,12 +2,9 @@
 //!
 //! c is the net displacement per cycle of the material centroid along +x once the motion is
 //! periodic, divided by the period; blpc = c / (L̄ f) is the displacement per cycle over L̄.
-use crate::error::InputError;
-use crate::io::design_file::load_settings;
-use crate::settings::{Validate, validated_settings};
+use crate::settings::validated_settings;
 use crate::sim::SimStatus;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 
 /// Speed figures of one run.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -167,14 +164,6 @@ validated_settings! {
 }
 
 impl Thresholds {
-    /// Reads models/regimes.toml (searched as for other models) with `regimes.*` overrides
-    /// (prefix stripped), and checks it.
-    pub fn load(near: Option<&Path>, sets: &[String]) -> Result<Self, InputError> {
-        let th: Thresholds = load_settings("regimes.toml", "regimes", near, sets)?;
-        th.validate("regimes")?;
-        Ok(th)
-    }
-
     /// Largest change between the last two cycles of a steady run whose last cycle swam
     /// `last` blpc.
     pub fn steady_allowance(&self, last: f64) -> f64 {

@@ -5,16 +5,18 @@
 pub mod driver;
 pub mod metrics;
 pub mod report;
+pub mod surface;
 
-use crate::design::FieldSpec;
 use crate::design::Design;
+use crate::design::FieldSpec;
 use crate::error::InputError;
-use crate::io::vtk::PolyData;
+use crate::numerics::parallel::{Par, all_threads};
 use nalgebra::{Matrix6, Rotation3, Vector3};
 use serde::Serialize;
 
 pub use metrics::{SwimMetrics, Tally, classify};
 pub use report::run_summary;
+pub use surface::Surface;
 
 /// What the caller wants from a swimming run.
 #[derive(Debug, Clone)]
@@ -25,15 +27,17 @@ pub struct RunOptions {
     pub record_frames: bool,
     /// Rigid rotation applied to the undeformed body at t = 0 (initial tilt).
     pub initial_rotation: Rotation3<f64>,
-    /// Flow planes at the end of the run, this many points a side (models that resolve the
-    /// flow).
-    pub flow_resolution: Option<usize>,
+    /// Keep the flow at the end of the run (models that resolve the flow).
+    pub flow_at_end: bool,
     /// Keep the node positions and the forces on the fluid at this many evenly spaced instants
     /// of the last cycle (models that resolve the flow), for flow fields and flow rates.
     pub flow_frames: Option<usize>,
     /// Reverse the field protocol ([`FieldSpec::reversed`]) from the start of this cycle on
     /// (0-based: 2 reverses after two cycles).
     pub reverse_at_cycle: Option<usize>,
+    /// Parallelism of the run's kernels: all threads for a single run, [`Par::Seq`] for a run
+    /// inside a parallel loop ([`crate::numerics::parallel`]).
+    pub par: Par,
 }
 
 /// The field a run applies: the design's protocol, reversed from
@@ -72,9 +76,10 @@ impl Default for RunOptions {
             cycles: 5,
             record_frames: false,
             initial_rotation: Rotation3::identity(),
-            flow_resolution: None,
+            flow_at_end: false,
             reverse_at_cycle: None,
             flow_frames: None,
+            par: all_threads(),
         }
     }
 }
@@ -136,9 +141,10 @@ pub struct SimOutcome {
     /// Samples at every step.
     pub trajectory: Vec<Sample>,
     /// Body snapshots (time, surface) if requested.
-    pub frames: Vec<(f64, PolyData)>,
-    /// Fluid velocity on named planes at the end of the run, if requested and resolved.
-    pub flow: Vec<(String, PolyData)>,
+    pub frames: Vec<(f64, Surface)>,
+    /// The flow at the end of the run, if requested and resolved (and the run did not
+    /// diverge).
+    pub final_flow: Option<FlowSample>,
     /// The flow's sources at instants of the last cycle, if requested and resolved.
     pub flow_samples: Vec<FlowSample>,
     /// Mean Krylov iterations per step (0 for direct solves).
@@ -147,19 +153,23 @@ pub struct SimOutcome {
     pub factorizations: usize,
 }
 
-/// The Stokes flow of a swimmer at one instant: point forces on the fluid at the node positions,
-/// and the fluid model that turns them into velocities anywhere.
+/// The fluid velocity a model resolved at one instant, as a field that can be evaluated anywhere.
+pub trait FlowField: Send + Sync + std::fmt::Debug {
+    /// Fluid velocity [m/s] at each of the points `at` [m].
+    fn velocity(&self, at: &[Vector3<f64>]) -> Vec<Vector3<f64>>;
+    /// Volume flow rate [m³/s] through the square of half-side `half` [m] centred at `center`,
+    /// normal to coordinate axis `axis` (0, 1, 2), by the midpoint rule on `n` × `n` cells.
+    fn flux_through_square(&self, center: &Vector3<f64>, axis: usize, half: f64, n: usize) -> f64;
+}
+
+/// The flow of a swimmer at one instant.
 #[derive(Debug, Clone)]
 pub struct FlowSample {
     /// Time [s].
     pub t: f64,
-    /// Force points [m].
-    pub points: Vec<Vector3<f64>>,
-    /// Forces on the fluid [N].
-    pub forces: Vec<Vector3<f64>>,
     /// Material centroid [m].
     pub centroid: Vector3<f64>,
-    pub fluid: crate::stokes::Stokeslets,
+    pub field: std::sync::Arc<dyn FlowField>,
 }
 
 /// Static shape of a clamped swimmer in a static field.
@@ -194,7 +204,7 @@ pub struct DeformOutcome {
     pub iterations: usize,
     /// Body surface for VTK output.
     #[serde(skip)]
-    pub surface: PolyData,
+    pub surface: Surface,
 }
 
 /// Errors that stop a run before it starts (bad settings, unusable design).

@@ -99,7 +99,7 @@ mod tests {
             mean_newton_iterations: 1.0,
             trajectory: Vec::new(),
             frames: Vec::new(),
-            flow: Vec::new(),
+            final_flow: None,
             flow_samples: Vec::new(),
             mean_krylov_iterations: 0.0,
             factorizations: 0,

@@ -11,8 +11,9 @@
 //! out slightly high, the in-plane ones of a flat body the most.
 use super::StokesError;
 use crate::numerics::dense::DenseLu;
-use faer::Mat;
+use crate::numerics::parallel::{self, Par, all_threads};
 use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::{Mat, MatMut};
 use nalgebra::{Matrix3, Matrix6, Vector3};
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -26,7 +27,7 @@ fn kernel(r: &Vector3<f64>, eps2: f64) -> (f64, f64) {
     ((r2 + 2.0 * eps2) * b, b)
 }
 
-/// The fluid: viscosity, blob width and an optional no-slip wall.
+/// The fluid: viscosity, blob width and an optional no-slip wall, and how its kernels run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stokeslets {
     /// Blob width ε [m]; must follow the point spacing (ε = h/2, see the module docs).
@@ -35,6 +36,9 @@ pub struct Stokeslets {
     pub mu: f64,
     /// Height z [m] of a no-slip plane wall below every point, if any ([`super::wall`]).
     pub wall_z: Option<f64>,
+    /// Parallelism of the mobility, velocity and resistance kernels (default: all rayon
+    /// threads; [`Par::Seq`] inside an outer parallel loop).
+    pub par: Par,
 }
 
 impl Stokeslets {
@@ -44,6 +48,7 @@ impl Stokeslets {
             eps,
             mu,
             wall_z: None,
+            par: all_threads(),
         }
     }
 
@@ -76,7 +81,7 @@ impl Stokeslets {
     /// Dense mobility matrix M (3N×3N, in m s⁻¹ N⁻¹) with u_i = Σ_j M_ij f_j for the N points
     /// `x` [m], written into `m` (resized if needed; no allocation when it already fits). Point i
     /// owns rows and columns 3i..3i+3 (x, y, z). M is symmetric, and positive definite for
-    /// distinct points. Built in parallel with rayon, one block column per task.
+    /// distinct points. Built one block column per task, in parallel with [`Stokeslets::par`].
     ///
     /// ε and μ must be positive and finite ([`Stokeslets::check`]): ε = 0 makes the diagonal
     /// NaN.
@@ -85,18 +90,24 @@ impl Stokeslets {
         if m.nrows() != n || m.ncols() != n {
             *m = Mat::zeros(n, n);
         }
-        m.par_col_chunks_mut(3)
-            .zip(x.par_iter())
-            .for_each(|(mut block_col, xj)| {
-                for (i, xi) in x.iter().enumerate() {
-                    let g = self.block(xi, xj);
-                    for q in 0..3 {
-                        for p in 0..3 {
-                            block_col[(3 * i + p, q)] = g[(p, q)];
-                        }
+        let fill = |(mut block_col, xj): (MatMut<'_, f64>, &Vector3<f64>)| {
+            for (i, xi) in x.iter().enumerate() {
+                let g = self.block(xi, xj);
+                for q in 0..3 {
+                    for p in 0..3 {
+                        block_col[(3 * i + p, q)] = g[(p, q)];
                     }
                 }
-            });
+            }
+        };
+        match parallel::kernel(self.par) {
+            Par::Seq => {
+                for (j, xj) in x.iter().enumerate() {
+                    fill((m.as_mut().subcols_mut(3 * j, 3), xj));
+                }
+            }
+            _ => m.par_col_chunks_mut(3).zip(x.par_iter()).for_each(fill),
+        }
     }
 
     /// [`Stokeslets::fill_mobility`] into a new matrix.
@@ -107,7 +118,7 @@ impl Stokeslets {
     }
 
     /// Velocity [m/s] at each of the `targets` [m] due to point forces `f` [N] at `sources`
-    /// [m], for flow fields. Parallel over targets. With ε = 0 (struct built by hand) it is the
+    /// [m], for flow fields. Parallel over targets ([`Stokeslets::par`]). With ε = 0 (struct built by hand) it is the
     /// singular Stokeslet, valid for targets away from every source.
     ///
     /// # Panics
@@ -123,15 +134,16 @@ impl Stokeslets {
             f.len(),
             "velocity: one force per source point"
         );
-        targets
-            .par_iter()
-            .map(|x| {
-                sources
-                    .iter()
-                    .zip(f)
-                    .fold(Vector3::zeros(), |u, (y, fk)| u + self.block(x, y) * fk)
-            })
-            .collect()
+        let at = |x: &Vector3<f64>| {
+            sources
+                .iter()
+                .zip(f)
+                .fold(Vector3::zeros(), |u, (y, fk)| u + self.block(x, y) * fk)
+        };
+        match parallel::kernel(self.par) {
+            Par::Seq => targets.iter().map(at).collect(),
+            _ => targets.par_iter().map(at).collect(),
+        }
     }
 
     /// Volume flow rate [m³/s] through the square of half-side `half` centred at `center`,
@@ -189,7 +201,7 @@ impl Stokeslets {
             return Err(StokesError::NonFiniteCenter);
         }
         let arms: Vec<Vector3<f64>> = x.iter().map(|p| p - center).collect();
-        let mut lu = DenseLu::new(3 * x.len());
+        let mut lu = DenseLu::new(3 * x.len(), self.par);
         self.fill_mobility(x, &mut lu.lu);
         lu.factor().map_err(|p| StokesError::Singular {
             index: p.index,
@@ -197,7 +209,7 @@ impl Stokeslets {
             largest: p.largest,
         })?;
         let mut f = rigid_velocities(&arms);
-        let mut mem = MemBuffer::new(DenseLu::solve_scratch(lu.lu.nrows(), 6));
+        let mut mem = MemBuffer::new(lu.solve_scratch(6));
         lu.solve_in_place(f.as_mut(), MemStack::new(&mut mem));
 
         let mut r = Matrix6::zeros();

@@ -51,9 +51,8 @@ mod tests {
 
     fn walled(eps: f64) -> Stokeslets {
         Stokeslets {
-            eps,
-            mu: 1.3,
             wall_z: Some(-0.4),
+            ..Stokeslets::free(eps, 1.3)
         }
     }
 

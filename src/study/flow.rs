@@ -1,7 +1,7 @@
 //! The flow a swimmer makes: velocity on the front (x–z), top (x–y) and side (y–z) planes, their
 //! streamlines, and the volume flow rates through them over a cycle.
-use crate::io::vtk::PolyData;
 use crate::sim::FlowSample;
+use crate::sim::Surface;
 use nalgebra::Vector3;
 use serde::Serialize;
 
@@ -31,7 +31,7 @@ pub fn planes(s: &FlowSample, length: f64, res: usize) -> Vec<PlaneField> {
                     p
                 })
                 .collect();
-            let u = s.fluid.velocity(&points, &s.points, &s.forces);
+            let u = s.field.velocity(&points);
             PlaneField {
                 name,
                 a,
@@ -45,10 +45,10 @@ pub fn planes(s: &FlowSample, length: f64, res: usize) -> Vec<PlaneField> {
 }
 
 impl PlaneField {
-    /// The plane as quads with point data `velocity` and `speed` [m/s], for ParaView.
-    pub fn polydata(&self) -> PolyData {
+    /// The plane as quads with point data `velocity` and `speed` [m/s].
+    pub fn surface(&self) -> Surface {
         let res = self.res;
-        let mut pd = PolyData {
+        let mut pd = Surface {
             points: self.points.iter().map(|p| [p.x, p.y, p.z]).collect(),
             polygons: (0..(res - 1) * (res - 1))
                 .map(|k| {
@@ -96,9 +96,7 @@ pub fn flow_rates(
         .iter()
         .map(|s| {
             std::array::from_fn(|axis| {
-                s.fluid
-                    .flux_through_square(&s.points, &s.forces, &s.centroid, axis, half, n)
-                    * scale
+                s.field.flux_through_square(&s.centroid, axis, half, n) * scale
             })
         })
         .collect();

@@ -1,6 +1,7 @@
 //! On-the-fly reversal: the field protocol is reversed ([`crate::design::FieldSpec::reversed`])
 //! at the start of a cycle, and the swimming direction is followed cycle by cycle.
 use crate::design::Design;
+use crate::numerics::parallel::Par;
 use crate::sim::{RunOptions, SimError, Simulator};
 use serde::Serialize;
 
@@ -25,17 +26,19 @@ pub struct Reversal {
 
 /// Runs `cycles` cycles with the field reversed from cycle `at_cycle` on (0-based; at least one
 /// cycle on each side), and reads the reversal off the per-cycle blpc; `floppy_blpc` is the
-/// speed below which the swimmer counts as stopped.
+/// speed below which the swimmer counts as stopped. The run's kernels use `par`.
 pub fn reverse(
     model: &dyn Simulator,
     design: &Design,
     at_cycle: usize,
     cycles: usize,
     floppy_blpc: f64,
+    par: Par,
 ) -> Result<Reversal, SimError> {
     let run = RunOptions {
         cycles,
         reverse_at_cycle: Some(at_cycle),
+        par,
         ..Default::default()
     };
     let out = model.simulate(design, &run)?;

@@ -2,9 +2,9 @@
 //! (yaw) by each angle, under the unchanged field, and its blpc is recorded cycle by cycle. An
 //! axis is stable when every tilted start settles back to the untilted steady speed.
 use crate::design::Design;
+use crate::numerics::parallel::{self, Par};
 use crate::sim::{RunOptions, SimError, SimStatus, Simulator};
 use nalgebra::{Rotation3, Vector3};
-use rayon::prelude::*;
 use serde::Serialize;
 
 /// One tilted run.
@@ -52,8 +52,9 @@ fn axis_vector(a: char) -> Vector3<f64> {
     }
 }
 
-/// Runs `cycles` cycles from each tilt of `angles_deg` about each of `axes` (in parallel) and
-/// judges each axis against the untilted run with relative tolerance `tolerance`.
+/// Runs `cycles` cycles from each tilt of `angles_deg` about each of `axes` (in parallel when
+/// `par` is) and judges each axis against the untilted run with relative tolerance
+/// `tolerance`.
 pub fn stability(
     model: &dyn Simulator,
     design: &Design,
@@ -61,20 +62,21 @@ pub fn stability(
     angles_deg: &[f64],
     cycles: usize,
     tolerance: f64,
+    par: Par,
 ) -> Result<Stability, SimError> {
     let mut cases: Vec<(char, f64)> = vec![('x', 0.0)];
     for &a in axes {
         cases.extend(angles_deg.iter().filter(|&&d| d != 0.0).map(|&d| (a, d)));
     }
-    let results: Vec<Result<TiltRun, SimError>> = cases
-        .par_iter()
-        .map(|&(axis, angle)| {
+    let results: Vec<Result<TiltRun, SimError>> =
+        parallel::map(&cases, par, |&(axis, angle), inner| {
             let run = RunOptions {
                 cycles,
                 initial_rotation: Rotation3::from_axis_angle(
                     &nalgebra::Unit::new_normalize(axis_vector(axis)),
                     angle.to_radians(),
                 ),
+                par: inner,
                 ..Default::default()
             };
             let out = model.simulate(design, &run)?;
@@ -86,8 +88,7 @@ pub fn stability(
                 per_cycle_blpc: per_cycle,
                 status: out.status.as_str().to_string(),
             })
-        })
-        .collect();
+        });
     let runs: Vec<TiltRun> = results.into_iter().collect::<Result<_, _>>()?;
     let reference = runs[0].per_cycle_blpc.last().copied().unwrap_or(f64::NAN);
     let scale = reference.abs().max(1e-12);

@@ -2,10 +2,10 @@
 //! they agree (relative error, rank correlation, direction), so users learn where the surrogate
 //! can be trusted.
 use crate::model::ModelKind;
+use crate::numerics::parallel::{self, Par, all_threads};
 use crate::setup::Setup;
 use crate::sim::{RunOptions, Simulator, run_summary};
 use anyhow::Result;
-use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::{Map, Value};
 
@@ -75,11 +75,17 @@ pub fn spearman(a: &[f64], b: &[f64]) -> f64 {
     cov / (va * vb).sqrt()
 }
 
-/// Runs the design of `setup` for `cycles` cycles on each of `models` (loaded in the setup):
-/// the run summaries ([`run_summary`]) by model name.
-pub fn predict(setup: &Setup, models: &[ModelKind], cycles: usize) -> Result<Map<String, Value>> {
+/// Runs the design of `setup` for `cycles` cycles on each of `models` (loaded in the setup),
+/// with kernels run with `par`: the run summaries ([`run_summary`]) by model name.
+pub fn predict(
+    setup: &Setup,
+    models: &[ModelKind],
+    cycles: usize,
+    par: Par,
+) -> Result<Map<String, Value>> {
     let run = RunOptions {
         cycles,
+        par,
         ..Default::default()
     };
     let mut out = Map::new();
@@ -97,33 +103,37 @@ pub fn predict(setup: &Setup, models: &[ModelKind], cycles: usize) -> Result<Map
 /// Runs every case (label, setup with both models loaded) for `cycles` cycles on both models,
 /// in parallel.
 pub fn verify(cases: &[(String, Setup)], cycles: usize) -> Result<(Vec<VerifyRow>, Agreement)> {
-    let rows: Vec<VerifyRow> = cases
-        .par_iter()
-        .map(|(label, setup)| -> Result<VerifyRow> {
-            let predictions = predict(setup, &[ModelKind::Surrogate, ModelKind::Full], cycles)?;
-            let num = |model: &str, key: &str| predictions[model][key].as_f64().unwrap_or(f64::NAN);
-            let status = |model: &str| {
-                predictions[model]["status"]
-                    .as_str()
-                    .unwrap_or_default()
-                    .to_string()
-            };
-            let (s, f) = (num("surrogate", "blpc"), num("full", "blpc"));
-            Ok(VerifyRow {
-                label: label.clone(),
-                surrogate_blpc: s,
-                surrogate_status: status("surrogate"),
-                full_blpc: f,
-                full_status: status("full"),
-                relative_error: (s - f) / f.abs(),
-                surrogate_clearance_over_h: num("surrogate", "min_clearance_over_h"),
-                full_clearance_over_h: num("full", "min_clearance_over_h"),
-                surrogate_phase_lag_deg: num("surrogate", "phase_lag_deg"),
-                full_phase_lag_deg: num("full", "phase_lag_deg"),
-                predictions,
-            })
+    let rows: Vec<VerifyRow> = parallel::map(cases, all_threads(), |(label, setup), inner| {
+        let predictions = predict(
+            setup,
+            &[ModelKind::Surrogate, ModelKind::Full],
+            cycles,
+            inner,
+        )?;
+        let num = |model: &str, key: &str| predictions[model][key].as_f64().unwrap_or(f64::NAN);
+        let status = |model: &str| {
+            predictions[model]["status"]
+                .as_str()
+                .unwrap_or_default()
+                .to_string()
+        };
+        let (s, f) = (num("surrogate", "blpc"), num("full", "blpc"));
+        Ok(VerifyRow {
+            label: label.clone(),
+            surrogate_blpc: s,
+            surrogate_status: status("surrogate"),
+            full_blpc: f,
+            full_status: status("full"),
+            relative_error: (s - f) / f.abs(),
+            surrogate_clearance_over_h: num("surrogate", "min_clearance_over_h"),
+            full_clearance_over_h: num("full", "min_clearance_over_h"),
+            surrogate_phase_lag_deg: num("surrogate", "phase_lag_deg"),
+            full_phase_lag_deg: num("full", "phase_lag_deg"),
+            predictions,
         })
-        .collect::<Result<_>>()?;
+    })
+    .into_iter()
+    .collect::<Result<_>>()?;
     let n = rows.len().max(1) as f64;
     let errs: Vec<f64> = rows
         .iter()

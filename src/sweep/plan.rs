@@ -75,7 +75,11 @@ impl Plan {
     /// Reads and checks a plan file: names, ranges, and that every point's design and model
     /// load on each of `kinds` (so that bad values fail before any point runs). `extra_sets`
     /// are applied to every point after the plan's own.
-    pub fn load(path: &Path, kinds: &[ModelKind], extra_sets: &[String]) -> Result<Plan, InputError> {
+    pub fn load(
+        path: &Path,
+        kinds: &[ModelKind],
+        extra_sets: &[String],
+    ) -> Result<Plan, InputError> {
         let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
             path: path.display().to_string(),
             source,
@@ -95,7 +99,10 @@ impl Plan {
         for (k, a) in file.axes.iter().enumerate() {
             let field = format!("axes[{k}] ({})", a.name);
             let parameter = Parameter::parse(&a.name, &format!("{field}.name"))?;
-            if axes.iter().any(|(p, _): &(Parameter, Vec<f64>)| *p == parameter) {
+            if axes
+                .iter()
+                .any(|(p, _): &(Parameter, Vec<f64>)| *p == parameter)
+            {
                 return Err(InputError::invalid(
                     format!("{field}.name"),
                     "appears twice",
@@ -149,10 +156,7 @@ impl Plan {
         let design = path.parent().unwrap_or(Path::new(".")).join(&file.design);
         let sets: Vec<String> = file.sets.iter().chain(extra_sets).cloned().collect();
         let setup = Setup::load(&design, &sets, kinds).map_err(|e| {
-            InputError::invalid(
-                format!("design {}", design.display()),
-                e.to_string(),
-            )
+            InputError::invalid(format!("design {}", design.display()), e.to_string())
         })?;
         let plan = Plan {
             design,

@@ -5,10 +5,11 @@
 //! surrogate runs them on the paper-like grid below; the full model, at tens of seconds a
 //! cycle, on a coarse grid that the report names.
 use crate::model::ModelKind;
-use crate::setup::Setup;
+use crate::numerics::parallel::all_threads;
 use crate::params::Parameter;
-use crate::sim::Simulator;
 use crate::plot::{read_map, short, write_map};
+use crate::setup::Setup;
+use crate::sim::Simulator;
 use crate::study::reverse::reverse;
 use crate::study::stability::stability;
 use crate::sweep::plan::Plan;
@@ -192,8 +193,16 @@ fn behaviour_row(model: ModelKind, design_path: &Path, name: &str, p: &PaperRow)
         &angles,
         cycles,
         0.1,
+        all_threads(),
     )?;
-    let rv = reverse(&sim, &design, 4, 8, sim.thresholds().floppy_blpc)?;
+    let rv = reverse(
+        &sim,
+        &design,
+        4,
+        8,
+        sim.thresholds().floppy_blpc,
+        all_threads(),
+    )?;
     let axes: Vec<String> = st
         .verdicts
         .iter()

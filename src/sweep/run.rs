@@ -8,6 +8,7 @@
 use crate::error::InputError;
 use crate::io::atomic::write_atomic;
 use crate::model::ModelKind;
+use crate::numerics::parallel::Par;
 use crate::sim::report::RESULT_FIELDS;
 use crate::sim::{RunOptions, Simulator, run_summary};
 use crate::sweep::plan::Plan;
@@ -250,18 +251,14 @@ pub fn run_sweep(
 /// "error" and the reason, so the sweep goes on.
 fn run_point(plan: &Plan, id: usize, model: ModelKind) -> Result<Vec<String>> {
     let (design, sim) = plan.setup_at(id).resolve(model)?;
+    // Points run in parallel, each one sequentially.
     let run = RunOptions {
         cycles: plan.cycles,
+        par: Par::Seq,
         ..Default::default()
     };
     let summary = match sim.simulate(&design, &run) {
-        Ok(out) => run_summary(
-            &plan.setup.label(),
-            &design,
-            sim.name(),
-            &out,
-            plan.cycles,
-        ),
+        Ok(out) => run_summary(&plan.setup.label(), &design, sim.name(), &out, plan.cycles),
         Err(e) => serde_json::json!({
             "design": plan.setup.label(),
             "name": design.name,

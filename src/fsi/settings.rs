@@ -1,17 +1,16 @@
-//! Numerical settings of the full model, read from models/full.toml (`--set full.<key>=value`).
+//! Numerical settings of the full model, read from models/full.toml (`--set full.<key>=value`;
+//! [`crate::model`] reads them).
 //! Every field is required in the file except `wall_gap_over_l`; its allowed range is written
 //! beside it.
-use crate::error::InputError;
-use crate::io::design_file::load_settings;
-use crate::settings::{Validate, validated_settings};
+use crate::settings::validated_settings;
+use crate::shell::assembly::Bending;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 
 validated_settings! {
-    /// Numerical knobs of the shell model.
+    /// Numerical knobs of the full model: the shell, its Stokes flow and their time stepping.
     #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
     #[serde(deny_unknown_fields)]
-    pub struct ShellSettings {
+    pub struct FullSettings {
         /// Target element size as a fraction of L.
         pub element_size_over_l: f64 => above(0.0, 1.0),
         /// Tolerance on the scaled residual and on the update relative to L.
@@ -44,25 +43,5 @@ validated_settings! {
         pub contact_check_every: usize => count(1, 1_000_000),
         /// Body frames per cycle written when output is requested.
         pub frames_per_cycle: usize => count(1, 10_000),
-    }
-}
-
-/// Bending formulations of the shell (see [`crate::shell::element`]).
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum Bending {
-    /// Per-triangle discrete shape operator with the full plate energy (default).
-    ShapeOperator,
-    /// Discrete-shell hinges (mesh-dependent; kept for comparison).
-    Hinge,
-}
-
-impl ShellSettings {
-    /// Loads models/full.toml (searched as for other models) with `full.*` overrides (prefix
-    /// stripped), and checks every field.
-    pub fn load(near: Option<&Path>, sets: &[String]) -> Result<Self, InputError> {
-        let s: ShellSettings = load_settings("full.toml", "full", near, sets)?;
-        s.validate("full")?;
-        Ok(s)
     }
 }

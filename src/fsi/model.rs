@@ -2,12 +2,13 @@
 //! and free swimming in Stokes flow ([`crate::fsi`]).
 use crate::design::Design;
 use crate::fsi::run::fluid_for;
-use crate::io::vtk::PolyData;
+use crate::fsi::settings::FullSettings;
+use crate::numerics::parallel::all_threads;
 use crate::shell::assembly::ShellAssembly;
 use crate::shell::element::ShellMaterial;
 use crate::shell::mesh::{ShellMesh, mesh_design};
-use crate::shell::settings::ShellSettings;
 use crate::shell::statics::solve_static;
+use crate::sim::Surface;
 use crate::sim::driver::load_ramp;
 use crate::sim::metrics::Thresholds;
 use crate::sim::{
@@ -17,21 +18,13 @@ use nalgebra::{Matrix6, Vector3};
 
 /// Thin shell of constant-strain triangles with discrete-shell bending and hard-magnetic loads.
 #[derive(Debug, Clone)]
-pub struct ShellModel {
-    pub settings: ShellSettings,
+pub struct FullModel {
+    pub settings: FullSettings,
     /// Regime thresholds (models/regimes.toml).
     pub regimes: Thresholds,
 }
 
-impl ShellModel {
-    /// Settings from models/full.toml with `full.*` overrides.
-    pub fn load(near: Option<&std::path::Path>, sets: &[String]) -> Result<Self, crate::error::InputError> {
-        Ok(ShellModel {
-            settings: ShellSettings::load(near, sets)?,
-            regimes: Thresholds::load(near, &[])?,
-        })
-    }
-
+impl FullModel {
     /// The mesh of `design` at the configured element size.
     pub fn mesh(&self, design: &Design) -> Result<ShellMesh, SimError> {
         mesh_design(design, self.settings.element_size_over_l * design.length()).map_err(|e| {
@@ -44,7 +37,7 @@ impl ShellModel {
 }
 
 /// The deformed mesh for VTK: displacement, strain-energy density [J/m³] and magnetization.
-fn surface(mesh: &ShellMesh, energies: &[f64], x: &[Vector3<f64>]) -> PolyData {
+fn surface(mesh: &ShellMesh, energies: &[f64], x: &[Vector3<f64>]) -> Surface {
     let disp = x
         .iter()
         .zip(&mesh.nodes)
@@ -53,7 +46,7 @@ fn surface(mesh: &ShellMesh, energies: &[f64], x: &[Vector3<f64>]) -> PolyData {
             [d.x, d.y, d.z]
         })
         .collect();
-    let mut pd = PolyData {
+    let mut pd = Surface {
         points: x.iter().map(|p| [p.x, p.y, p.z]).collect(),
         polygons: mesh.triangles.iter().map(|t| t.to_vec()).collect(),
         ..Default::default()
@@ -73,7 +66,7 @@ fn surface(mesh: &ShellMesh, energies: &[f64], x: &[Vector3<f64>]) -> PolyData {
     pd
 }
 
-impl Simulator for ShellModel {
+impl Simulator for FullModel {
     fn name(&self) -> &'static str {
         "full"
     }
@@ -84,7 +77,13 @@ impl Simulator for ShellModel {
 
     /// Free swimming in Stokes flow (src/fsi).
     fn simulate(&self, design: &Design, run: &RunOptions) -> Result<SimOutcome, SimError> {
-        crate::fsi::run::swim(&self.mesh(design)?, design, &self.settings, self.regimes, run)
+        crate::fsi::run::swim(
+            &self.mesh(design)?,
+            design,
+            &self.settings,
+            self.regimes,
+            run,
+        )
     }
 
     /// Rigid resistance by regularized Stokeslets on the mesh nodes (the film's mid-surface),
@@ -92,7 +91,7 @@ impl Simulator for ShellModel {
     fn resistance(&self, design: &Design) -> Result<Matrix6<f64>, SimError> {
         let mesh = self.mesh(design)?;
         let center = mesh.nodes.iter().sum::<Vector3<f64>>() / mesh.nodes.len() as f64;
-        fluid_for(&mesh, &mesh.nodes, design, &self.settings)
+        fluid_for(&mesh, &mesh.nodes, design, &self.settings, all_threads())
             .rigid_resistance(&mesh.nodes, &center)
             .map_err(|e| SimError::Setup(e.to_string()))
     }
