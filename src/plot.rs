@@ -1,7 +1,7 @@
 //! Colour maps of sweep results (PNG and SVG), like the paper's blpc maps: one cell per point,
 //! coloured by z (viridis), with markers for the regimes and the maximum annotated.
 use crate::io::atomic::write_atomic;
-use crate::sweep::run::column;
+use crate::io::csv::column;
 use anyhow::{Context, Result, bail};
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -19,7 +19,7 @@ impl Evaluator for Toy {
             objective: -(x[0] - 0.8).powi(2) - (x[1] - 0.7).powi(2),
             constraints: vec![c],
             feasible: c >= 0.0,
-            status: String::new(),
+            status: None,
         })
     }
 }

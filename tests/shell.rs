@@ -1,4 +1,4 @@
-//! The full-order solid (Step 2): invariance, linear plate bending, large deflection and the
+//! The full-order solid: invariance, linear plate bending, large deflection and the
 //! hard-magnetic cantilever.
 mod common;
 use magswim::design::Design;

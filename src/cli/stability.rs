@@ -115,7 +115,7 @@ pub fn run(args: &StabilityArgs) -> Result<()> {
                     r.angle_deg.to_string(),
                     (c + 1).to_string(),
                     b.to_string(),
-                    r.status.clone(),
+                    r.status.to_string(),
                 ])?;
             }
         }
@@ -133,7 +133,7 @@ pub fn run(args: &StabilityArgs) -> Result<()> {
                     r.per_cycle_blpc
                         .iter()
                         .enumerate()
-                        .map(move |(c, b)| ((c + 1) as f64, r.angle_deg, *b, r.status.clone()))
+                        .map(move |(c, b)| ((c + 1) as f64, r.angle_deg, *b, r.status.to_string()))
                 })
                 .collect();
             let map = MapData {

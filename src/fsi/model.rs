@@ -11,7 +11,7 @@ use crate::shell::statics::solve_static;
 use crate::sim::Surface;
 use crate::sim::driver::load_ramp;
 use crate::sim::metrics::Thresholds;
-use crate::sim::{
+use crate::sim::{DeformStatus, 
     Clamp, DeformOutcome, DeformRequest, RunOptions, SimError, SimOutcome, Simulator,
 };
 use nalgebra::{Matrix6, Vector3};
@@ -171,11 +171,7 @@ impl Simulator for FullModel {
             tip_y_over_l: d.y,
             tip_z_over_l: d.z,
             tip_angle_deg: t.z.atan2(t.dot(&u)).to_degrees(),
-            status: if converged {
-                "converged"
-            } else {
-                "not_converged"
-            },
+            status: DeformStatus::from_converged(converged),
             iterations,
             surface: surface(&mesh, &asm.triangle_energies(&mesh, &mat, &x), &x),
         })

@@ -1,4 +1,5 @@
-//! File output: atomic writes, VTK (ParaView) series.
+//! Files: design and model files in, atomic outputs, CSV tables and VTK (ParaView) series out.
 pub mod atomic;
+pub mod csv;
 pub mod design_file;
 pub mod vtk;

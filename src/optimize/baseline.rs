@@ -1,7 +1,7 @@
 //! A sweep over the same variables as a baseline: its fastest steady points checked against the
 //! optimizer's constraints until one passes.
 use super::problem::{Evaluator, SwimmerProblem};
-use crate::sweep::run::{column, read_rows};
+use crate::io::csv::{column, read_rows};
 use anyhow::{Context, Result};
 use serde_json::{Value, json};
 

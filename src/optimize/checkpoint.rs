@@ -60,7 +60,7 @@ impl FileCheckpoint {
             row.extend(r.x.iter().map(|v| v.to_string()));
             row.push(r.outcome.objective.to_string());
             row.push(r.outcome.feasible.to_string());
-            row.push(r.outcome.status.clone());
+            row.push(r.outcome.status.map_or(String::new(), |s| s.to_string()));
             row.extend(r.outcome.constraints.iter().map(|v| v.to_string()));
             w.write_record(&row)?;
         }

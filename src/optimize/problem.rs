@@ -21,8 +21,8 @@ pub struct Outcome {
     pub constraints: Vec<f64>,
     /// All margins ≥ 0 and, for a swimmer, a steady run.
     pub feasible: bool,
-    /// Status of the run behind the numbers (free text for other problems).
-    pub status: String,
+    /// Status of the run behind the numbers (none for problems that are not swimmers).
+    pub status: Option<SimStatus>,
 }
 
 /// A problem the optimizer can evaluate at a point in physical units.
@@ -154,7 +154,7 @@ impl Evaluator for SwimmerProblem {
             objective,
             feasible: out.status == SimStatus::Steady && constraints.iter().all(|&g| g >= 0.0),
             constraints,
-            status: out.status.as_str().to_string(),
+            status: Some(out.status),
         })
     }
 }

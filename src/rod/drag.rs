@@ -13,10 +13,10 @@
 //!   (Batchelor 1970, the equivalent radius (a + b)/2 of an elliptic section with b → 0; Koens &
 //!   Lauga 2016 Phys. Fluids 28, 013101); broadside motion drags more than edgewise motion, which we
 //!   carry in the O(1) constants c_b < c_w (defaults ½ ∓ ½, our reading of the elliptic-section
-//!   correction (a − b)/(2(a + b)); to be checked against the full model in Step 3);
+//!   correction (a − b)/(2(a + b)); compared with the full model by `magswim resistance --compare`);
 //! - spin about the tangent: ζ_r = π μ (w² + h²)/2, the torque per length 2πμΩ(a² + b²) on an
 //!   elliptic cylinder of semi-axes a = w/2, b = h/2 in 2-D Stokes flow (reduces to 4πμa²Ω for a
-//!   circle; the flat-plate value is our reading, to be checked in Step 3);
+//!   circle; the flat-plate value is our reading, compared with the full model likewise);
 //! - twisted ribbon: a centreline model does not see the chirality of a ribbon twisted at rate τ
 //!   about its tangent. Resolving the width into parallel RFT filaments at offsets y (tangent
 //!   t + yτ d_z, broadside velocity ωy d_z when spinning) gives, per unit length, the coupling

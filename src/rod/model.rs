@@ -11,7 +11,7 @@ use crate::rod::stepper::{StepFailure, Stepper};
 use crate::sim::Surface;
 use crate::sim::driver::{Controls, Swimmer, Work, load_ramp, swim};
 use crate::sim::metrics::Thresholds;
-use crate::sim::{
+use crate::sim::{DeformStatus, 
     Clamp, DeformOutcome, DeformRequest, RunOptions, SimError, SimOutcome, Simulator,
 };
 use nalgebra::{Matrix6, UnitQuaternion, Vector3};
@@ -217,11 +217,7 @@ impl Simulator for RodModel {
             tip_y_over_l: d.y,
             tip_z_over_l: d.z,
             tip_angle_deg: t.z.atan2(t.dot(&u)).to_degrees(),
-            status: if converged {
-                "converged"
-            } else {
-                "not_converged"
-            },
+            status: DeformStatus::from_converged(converged),
             iterations,
             surface: surface(&body, &q),
         })

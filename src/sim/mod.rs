@@ -12,7 +12,7 @@ use crate::design::FieldSpec;
 use crate::error::InputError;
 use crate::numerics::parallel::{Par, all_threads};
 use nalgebra::{Matrix6, Rotation3, Vector3};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 pub use metrics::{SwimMetrics, Tally, classify};
 pub use report::run_summary;
@@ -85,7 +85,7 @@ impl Default for RunOptions {
 }
 
 /// Outcome of a run: numerical trouble and physical regimes are statuses, not errors.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SimStatus {
     /// Periodic: the last two cycles agree within tolerance.
@@ -110,6 +110,56 @@ impl SimStatus {
             SimStatus::Floppy => "floppy",
             SimStatus::Diverged => "diverged",
         }
+    }
+
+    /// The run stopped before its last cycle (self-contact or divergence).
+    pub fn stopped_early(self) -> bool {
+        matches!(self, SimStatus::SelfContact | SimStatus::Diverged)
+    }
+}
+
+impl std::fmt::Display for SimStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl PartialEq<&str> for SimStatus {
+    fn eq(&self, name: &&str) -> bool {
+        self.as_str() == *name
+    }
+}
+
+/// Whether a static solve reached equilibrium.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DeformStatus {
+    Converged,
+    NotConverged,
+}
+
+impl DeformStatus {
+    pub fn from_converged(converged: bool) -> Self {
+        if converged {
+            DeformStatus::Converged
+        } else {
+            DeformStatus::NotConverged
+        }
+    }
+}
+
+impl std::fmt::Display for DeformStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            DeformStatus::Converged => "converged",
+            DeformStatus::NotConverged => "not_converged",
+        })
+    }
+}
+
+impl PartialEq<&str> for DeformStatus {
+    fn eq(&self, name: &&str) -> bool {
+        self.to_string() == *name
     }
 }
 
@@ -198,8 +248,7 @@ pub struct DeformOutcome {
     pub tip_z_over_l: f64,
     /// Angle of the tip tangent from the axis in the axis–normal plane [deg].
     pub tip_angle_deg: f64,
-    /// "converged" or "not_converged".
-    pub status: &'static str,
+    pub status: DeformStatus,
     /// Solver iterations.
     pub iterations: usize,
     /// Body surface for VTK output.

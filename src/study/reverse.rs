@@ -2,7 +2,7 @@
 //! at the start of a cycle, and the swimming direction is followed cycle by cycle.
 use crate::design::Design;
 use crate::numerics::parallel::Par;
-use crate::sim::{RunOptions, SimError, Simulator};
+use crate::sim::{RunOptions, SimError, SimStatus, Simulator};
 use serde::Serialize;
 
 /// What a reversal did.
@@ -10,7 +10,7 @@ use serde::Serialize;
 pub struct Reversal {
     pub at_cycle: usize,
     pub per_cycle_blpc: Vec<f64>,
-    pub status: String,
+    pub status: SimStatus,
     /// blpc of the last cycle before the switch.
     pub before_blpc: f64,
     /// blpc of the last cycle.
@@ -71,7 +71,7 @@ pub fn reverse(
     Ok(Reversal {
         at_cycle,
         per_cycle_blpc: b.clone(),
-        status: out.status.as_str().to_string(),
+        status: out.status,
         before_blpc: before,
         after_blpc: after,
         completeness,

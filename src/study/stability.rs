@@ -14,7 +14,7 @@ pub struct TiltRun {
     pub angle_deg: f64,
     /// blpc of each cycle (NaN after a run stopped early).
     pub per_cycle_blpc: Vec<f64>,
-    pub status: String,
+    pub status: SimStatus,
 }
 
 /// Verdict on one axis.
@@ -35,7 +35,7 @@ pub struct Stability {
     /// Last-cycle blpc of the untilted start, and its status (verdicts mean little unless it
     /// is steady).
     pub reference_blpc: f64,
-    pub reference_status: String,
+    pub reference_status: SimStatus,
     pub tolerance: f64,
     pub runs: Vec<TiltRun>,
     pub verdicts: Vec<AxisVerdict>,
@@ -86,15 +86,13 @@ pub fn stability(
                 axis,
                 angle_deg: angle,
                 per_cycle_blpc: per_cycle,
-                status: out.status.as_str().to_string(),
+                status: out.status,
             })
         });
     let runs: Vec<TiltRun> = results.into_iter().collect::<Result<_, _>>()?;
     let reference = runs[0].per_cycle_blpc.last().copied().unwrap_or(f64::NAN);
     let scale = reference.abs().max(1e-12);
-    let stopped = |r: &TiltRun| {
-        r.status == SimStatus::SelfContact.as_str() || r.status == SimStatus::Diverged.as_str()
-    };
+    let stopped = |r: &TiltRun| r.status.stopped_early();
     let mut verdicts = Vec::new();
     for &a in axes {
         let mut worst = (0.0, 0.0);
@@ -123,7 +121,7 @@ pub fn stability(
         .fold(f64::INFINITY, f64::min);
     Ok(Stability {
         reference_blpc: reference,
-        reference_status: runs[0].status.clone(),
+        reference_status: runs[0].status,
         tolerance,
         runs,
         verdicts,

@@ -4,7 +4,7 @@
 use crate::model::ModelKind;
 use crate::numerics::parallel::{self, Par, all_threads};
 use crate::setup::Setup;
-use crate::sim::{RunOptions, Simulator, run_summary};
+use crate::sim::{RunOptions, SimStatus, Simulator, run_summary};
 use anyhow::Result;
 use serde::Serialize;
 use serde_json::{Map, Value};
@@ -14,9 +14,9 @@ use serde_json::{Map, Value};
 pub struct VerifyRow {
     pub label: String,
     pub surrogate_blpc: f64,
-    pub surrogate_status: String,
+    pub surrogate_status: SimStatus,
     pub full_blpc: f64,
-    pub full_status: String,
+    pub full_status: SimStatus,
     /// (surrogate − full)/|full|.
     pub relative_error: f64,
     /// Contact margins (closest non-adjacent parts / h − 1) and phase lags behind the field.
@@ -111,19 +111,16 @@ pub fn verify(cases: &[(String, Setup)], cycles: usize) -> Result<(Vec<VerifyRow
             inner,
         )?;
         let num = |model: &str, key: &str| predictions[model][key].as_f64().unwrap_or(f64::NAN);
-        let status = |model: &str| {
-            predictions[model]["status"]
-                .as_str()
-                .unwrap_or_default()
-                .to_string()
+        let status = |model: &str| -> Result<SimStatus> {
+            Ok(serde_json::from_value(predictions[model]["status"].clone())?)
         };
         let (s, f) = (num("surrogate", "blpc"), num("full", "blpc"));
         Ok(VerifyRow {
             label: label.clone(),
             surrogate_blpc: s,
-            surrogate_status: status("surrogate"),
+            surrogate_status: status("surrogate")?,
             full_blpc: f,
-            full_status: status("full"),
+            full_status: status("full")?,
             relative_error: (s - f) / f.abs(),
             surrogate_clearance_over_h: num("surrogate", "min_clearance_over_h"),
             full_clearance_over_h: num("full", "min_clearance_over_h"),

@@ -1,5 +1,6 @@
 //! Joining the outputs of the shards of one sweep into a single CSV.
-use crate::sweep::run::{Manifest, point_of, read_rows, write_sorted};
+use crate::io::csv::{point_of, read_rows, write_sorted};
+use crate::sweep::run::Manifest;
 use anyhow::{Result, bail};
 use serde::Serialize;
 use std::collections::BTreeMap;

@@ -5,8 +5,8 @@
 //! completion order) and, once every point of the shard is done, `results.csv` (the same rows
 //! sorted by point, written atomically). `--resume` re-reads rows.csv, drops a torn last line left
 //! by a kill, and runs only the points it lacks.
-use crate::error::InputError;
 use crate::io::atomic::write_atomic;
+use crate::io::csv::{cell, point_of, read_rows, write_sorted};
 use crate::model::ModelKind;
 use crate::numerics::parallel::Par;
 use crate::sim::report::RESULT_FIELDS;
@@ -53,24 +53,6 @@ impl Manifest {
     }
 }
 
-/// Index of column `name` in `header`, or of `set_<name>` (a swept input); `field` names the
-/// option in the error.
-pub fn column(header: &[String], name: &str, field: &str) -> Result<usize, InputError> {
-    header
-        .iter()
-        .position(|h| h == name)
-        .or_else(|| header.iter().position(|h| *h == format!("set_{name}")))
-        .ok_or_else(|| {
-            InputError::invalid(
-                field,
-                format!(
-                    "no column {name:?} in the CSV; allowed: {}",
-                    header.join(", ")
-                ),
-            )
-        })
-}
-
 /// 64-bit FNV-1a of `text`, as hex (stable across Rust versions, unlike `DefaultHasher`).
 pub fn fingerprint(text: &str) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -87,48 +69,6 @@ pub fn columns(plan: &Plan) -> Vec<String> {
     c.extend(plan.axes.iter().map(|(p, _)| format!("set_{p}")));
     c.extend(RESULT_FIELDS.iter().map(|s| s.to_string()));
     c
-}
-
-fn cell(v: &Value) -> String {
-    match v {
-        Value::Null => String::new(),
-        Value::String(s) => s.clone(),
-        Value::Array(a) => a.iter().map(cell).collect::<Vec<_>>().join(";"),
-        other => other.to_string(),
-    }
-}
-
-/// Reads the complete rows of a rows.csv; `truncate` cuts a torn last line off the file.
-pub fn read_rows(path: &Path, truncate: bool) -> Result<(Vec<String>, Vec<csv::StringRecord>)> {
-    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-    let complete = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-    if truncate && complete < bytes.len() {
-        let f = OpenOptions::new().write(true).open(path)?;
-        f.set_len(complete as u64)?;
-    }
-    let mut r = csv::Reader::from_reader(&bytes[..complete]);
-    let header = r.headers()?.iter().map(str::to_string).collect();
-    let rows = r.records().collect::<Result<Vec<_>, _>>()?;
-    Ok((header, rows))
-}
-
-/// Point number of a row.
-pub fn point_of(row: &csv::StringRecord) -> Result<usize> {
-    row.get(0)
-        .and_then(|s| s.parse().ok())
-        .with_context(|| format!("row without a point number: {row:?}"))
-}
-
-/// Writes `rows` sorted by point as a CSV with `header`, atomically.
-pub fn write_sorted(path: &Path, header: &[String], rows: &mut [csv::StringRecord]) -> Result<()> {
-    rows.sort_by_key(|r| point_of(r).unwrap_or(usize::MAX));
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(header)?;
-    for r in rows.iter() {
-        w.write_record(r)?;
-    }
-    write_atomic(path, &w.into_inner()?)?;
-    Ok(())
 }
 
 /// How a sweep invocation ended.
