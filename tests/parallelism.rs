@@ -12,7 +12,10 @@ use rayon::prelude::*;
 fn coarse_full() -> FullModel {
     FullModel::load(
         Some(&common::repo("designs/x.toml")),
-        &["element_size_over_l=0.15".into(), "steps_per_cycle=20".into()],
+        &[
+            "element_size_over_l=0.15".into(),
+            "steps_per_cycle=20".into(),
+        ],
     )
     .unwrap()
 }
@@ -27,7 +30,16 @@ fn one_level_of_parallelism_and_the_same_answer() {
     let model = coarse_full();
     let d = common::design("designs/carangiform.toml", &[]);
     let before = nested_kernel_runs();
-    let st = stability(&model, &d, &['y', 'z'], &[0.0, 30.0, 60.0], 1, 0.1, all_threads()).unwrap();
+    let st = stability(
+        &model,
+        &d,
+        &['y', 'z'],
+        &[0.0, 30.0, 60.0],
+        1,
+        0.1,
+        all_threads(),
+    )
+    .unwrap();
     assert_eq!(st.runs.len(), 5);
     let run = |par: Par| RunOptions {
         cycles: 1,
@@ -38,9 +50,21 @@ fn one_level_of_parallelism_and_the_same_answer() {
         .par_iter()
         .map(|_| model.simulate(&d, &run(Par::Seq)).unwrap().metrics.blpc)
         .collect();
-    assert_eq!(nested_kernel_runs(), before, "a kernel ran parallel inside a parallel loop");
-    let all = model.simulate(&d, &run(all_threads())).unwrap().metrics.blpc;
-    assert_eq!(nested_kernel_runs(), before, "a top-level run is not nested");
+    assert_eq!(
+        nested_kernel_runs(),
+        before,
+        "a kernel ran parallel inside a parallel loop"
+    );
+    let all = model
+        .simulate(&d, &run(all_threads()))
+        .unwrap()
+        .metrics
+        .blpc;
+    assert_eq!(
+        nested_kernel_runs(),
+        before,
+        "a top-level run is not nested"
+    );
     assert!(
         (all - seq[0]).abs() <= 1e-12 * all.abs(),
         "all threads {all}, sequential {}",
@@ -49,7 +73,13 @@ fn one_level_of_parallelism_and_the_same_answer() {
     assert_eq!(seq[0].to_bits(), seq[1].to_bits());
     let _: Vec<f64> = [0, 1]
         .par_iter()
-        .map(|_| model.simulate(&d, &run(all_threads())).unwrap().metrics.blpc)
+        .map(|_| {
+            model
+                .simulate(&d, &run(all_threads()))
+                .unwrap()
+                .metrics
+                .blpc
+        })
         .collect();
     assert!(nested_kernel_runs() > before, "nested kernels are counted");
 }

@@ -1,5 +1,5 @@
 //! `magswim deform`: static shape of the clamped design in a static field.
-use super::{DesignArgs, design_label};
+use super::{DesignArgs, design_label, finish};
 use crate::error::InputError;
 use crate::io::atomic::OutputDir;
 use crate::sim::Simulator;
@@ -77,22 +77,19 @@ pub fn run(args: &DeformArgs) -> Result<()> {
         "iterations": out.iterations,
         "wall_s": wall,
     });
-    if let Some(dir) = &args.out {
-        let od = OutputDir::create(dir)?;
-        od.write(
-            "deformed.vtk",
-            out.surface.to_legacy_vtk(&design.name)?.as_bytes(),
-        )?;
-        od.write(
-            "summary.json",
-            serde_json::to_string_pretty(&summary)?.as_bytes(),
-        )?;
-        od.commit()?;
-    }
-    if args.common.json {
-        println!("{summary}");
-    } else {
-        println!(
+    let od = match &args.out {
+        Some(dir) => {
+            let od = OutputDir::create(dir)?;
+            od.write(
+                "deformed.vtk",
+                out.surface.to_legacy_vtk(&design.name)?.as_bytes(),
+            )?;
+            Some(od)
+        }
+        None => None,
+    };
+    finish(od, &summary, args.common.json, || {
+        format!(
             "{} clamped at {:?}, {} mT at {}° (q = {:.3}): tip (x, y, z)/L = ({:.5}, {:.5}, {:.5}), tip angle {:.2}°, {}",
             design.name,
             args.clamp,
@@ -104,7 +101,6 @@ pub fn run(args: &DeformArgs) -> Result<()> {
             out.tip_z_over_l,
             out.tip_angle_deg,
             out.status
-        );
-    }
-    Ok(())
+        )
+    })
 }

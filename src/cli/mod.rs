@@ -14,6 +14,7 @@ mod verify;
 
 use crate::design::Design;
 use crate::error::InputError;
+use crate::io::atomic::OutputDir;
 use crate::model::ModelKind;
 use crate::params::Parameter;
 use crate::setup::Setup;
@@ -137,6 +138,30 @@ impl DesignArgs {
         let kind = self.model.into();
         Ok(self.setup_for(&[kind])?.resolve(kind)?)
     }
+}
+
+/// The ending every command shares: `summary` written as summary.json into `out` (beside what
+/// the command staged there) and the directory committed, then the summary printed as one JSON
+/// object (`json`) or as `text`.
+fn finish(
+    out: Option<OutputDir>,
+    summary: &serde_json::Value,
+    json: bool,
+    text: impl FnOnce() -> String,
+) -> Result<()> {
+    if let Some(od) = out {
+        od.write(
+            "summary.json",
+            serde_json::to_string_pretty(summary)?.as_bytes(),
+        )?;
+        od.commit()?;
+    }
+    if json {
+        println!("{summary}");
+    } else {
+        println!("{}", text());
+    }
+    Ok(())
 }
 
 /// Runs the parsed command.

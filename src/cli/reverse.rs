@@ -1,6 +1,6 @@
 //! `magswim reverse`: reverse the field during the run and report whether, how fast and how
 //! completely the swimming direction follows.
-use super::{DesignArgs, design_label};
+use super::{DesignArgs, design_label, finish};
 use crate::error::{InputError, check_count};
 use crate::sim::Simulator;
 use crate::study::reverse::reverse;
@@ -41,10 +41,8 @@ pub fn run(args: &ReverseArgs) -> Result<()> {
     let mut summary = serde_json::to_value(&r)?;
     summary["design"] = design_label(&args.common.design).into();
     summary["model"] = model.name().into();
-    if args.common.json {
-        println!("{summary}");
-    } else {
-        println!(
+    finish(None, &summary, args.common.json, || {
+        format!(
             "{} on the {}: blpc {:.4} before the reversal at cycle {}, {:.4} after; {} (completeness {:.2}{})",
             design.name,
             model.name(),
@@ -59,7 +57,6 @@ pub fn run(args: &ReverseArgs) -> Result<()> {
             r.completeness,
             r.cycles_to_reverse
                 .map_or(String::new(), |c| format!(", within 10 % after {c} cycles"))
-        );
-    }
-    Ok(())
+        )
+    })
 }

@@ -1,9 +1,9 @@
 //! `magswim simulate`: swim a design and report blpc, speed and status.
-use super::{DesignArgs, design_label};
+use super::{DesignArgs, design_label, finish};
 use crate::io::atomic::OutputDir;
-use crate::io::vtk::pvd_collection;
+use crate::io::run_files::write_run;
 use crate::sim::Simulator;
-use crate::sim::{RunOptions, SimOutcome, run_summary};
+use crate::sim::{RunOptions, run_summary};
 use crate::study::flow::planes;
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -25,18 +25,6 @@ pub struct SimulateArgs {
     /// (flow_front.vtp, flow_top.vtp, flow_side.vtp).
     #[arg(long, value_name = "N")]
     pub flow: Option<usize>,
-}
-
-/// CSV of the trajectory: time [s], centroid [mm], orientation quaternion.
-fn trajectory_csv(out: &SimOutcome) -> Result<Vec<u8>> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(["t_s", "x_mm", "y_mm", "z_mm", "qw", "qx", "qy", "qz"])?;
-    for s in &out.trajectory {
-        let c = s.centroid.map(|v| v * 1e3);
-        let o = s.orientation;
-        w.serialize((s.t, c[0], c[1], c[2], o[0], o[1], o[2], o[3]))?;
-    }
-    Ok(w.into_inner()?)
 }
 
 pub fn run(args: &SimulateArgs) -> Result<()> {
@@ -86,54 +74,41 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         args.cycles,
     );
     summary["wall_s"] = json!(wall);
-    if let Some(dir) = &args.out {
-        let od = OutputDir::create(dir).with_context(|| format!("creating {}", dir.display()))?;
-        od.write("trajectory.csv", &trajectory_csv(&out)?)?;
-        let mut entries = Vec::new();
-        for (k, (t, pd)) in out.frames.iter().enumerate() {
-            let name = format!("body_{k:05}.vtp");
-            od.write(&name, pd.to_vtp()?.as_bytes())?;
-            entries.push((*t, name));
-        }
-        od.write("body.pvd", pvd_collection(&entries)?.as_bytes())?;
-        if let (Some(sample), Some(res)) = (&out.final_flow, args.flow) {
-            for p in planes(sample, design.length(), res) {
-                od.write(
-                    &format!("flow_{}.vtp", p.name),
-                    p.surface().to_vtp()?.as_bytes(),
-                )?;
+    let od = match &args.out {
+        Some(dir) => {
+            let od =
+                OutputDir::create(dir).with_context(|| format!("creating {}", dir.display()))?;
+            write_run(&od, &out)?;
+            if let (Some(sample), Some(res)) = (&out.final_flow, args.flow) {
+                for p in planes(sample, design.length(), res) {
+                    od.write(
+                        &format!("flow_{}.vtp", p.name),
+                        p.surface().to_vtp()?.as_bytes(),
+                    )?;
+                }
             }
+            Some(od)
         }
-        od.write(
-            "summary.json",
-            serde_json::to_string_pretty(&summary)?.as_bytes(),
-        )?;
-        od.commit()?;
-    }
-    if args.common.json {
-        println!("{summary}");
-    } else {
+        None => None,
+    };
+    finish(od, &summary, args.common.json, || {
         let (nd, m) = (design.nondim(), &out.metrics);
-        println!(
-            "{} ({}) on the {}: Mn = {:.1}, Fn = {:.2}, L0/L = {:.2}, L/W = {:.2}",
+        let cycles: Vec<String> = m.per_cycle_blpc.iter().map(|b| format!("{b:.4}")).collect();
+        format!(
+            "{} ({}) on the {}: Mn = {:.1}, Fn = {:.2}, L0/L = {:.2}, L/W = {:.2}\n  blpc = {:.4} ({:.3} mm/s), status {}, {} cycles in {:.3} s\n  per cycle: [{}]",
             design.name,
             design_label(&args.common.design),
             model.name(),
             nd.mn,
             nd.fn_,
             nd.l0_over_l,
-            nd.aspect_ratio
-        );
-        println!(
-            "  blpc = {:.4} ({:.3} mm/s), status {}, {} cycles in {:.3} s",
+            nd.aspect_ratio,
             m.blpc,
             m.speed_mm_per_s,
-            out.status.as_str(),
+            out.status,
             args.cycles,
-            wall
-        );
-        let cycles: Vec<String> = m.per_cycle_blpc.iter().map(|b| format!("{b:.4}")).collect();
-        println!("  per cycle: [{}]", cycles.join(", "));
-    }
-    Ok(())
+            wall,
+            cycles.join(", ")
+        )
+    })
 }

@@ -1,12 +1,11 @@
 //! `magswim stability`: blpc per cycle after an initial tilt about x, y and z, a map per axis and
 //! a verdict with a stability margin.
-use super::{DesignArgs, design_label};
+use super::{DesignArgs, design_label, finish};
 use crate::error::{InputError, check_count};
 use crate::io::atomic::OutputDir;
 use crate::numerics::parallel::all_threads;
-use crate::plot::{MapData, write_map};
 use crate::sim::Simulator;
-use crate::study::stability::stability;
+use crate::study::stability::{stability, write_files};
 use anyhow::{Result, bail};
 use clap::Args;
 use std::path::PathBuf;
@@ -104,53 +103,16 @@ pub fn run(args: &StabilityArgs) -> Result<()> {
     summary["design"] = design_label(&args.common.design).into();
     summary["model"] = model.name().into();
     summary["wall_s"] = wall.into();
-    if let Some(dir) = &args.out {
-        let od = OutputDir::create(dir)?;
-        let mut w = csv::Writer::from_writer(Vec::new());
-        w.write_record(["axis", "angle_deg", "cycle", "blpc", "status"])?;
-        for r in &st.runs {
-            for (c, b) in r.per_cycle_blpc.iter().enumerate() {
-                w.write_record([
-                    r.axis.to_string(),
-                    r.angle_deg.to_string(),
-                    (c + 1).to_string(),
-                    b.to_string(),
-                    r.status.to_string(),
-                ])?;
-            }
+    let od = match &args.out {
+        Some(dir) => {
+            let od = OutputDir::create(dir)?;
+            write_files(&st, &axes, &od)?;
+            Some(od)
         }
-        od.write("stability.csv", &w.into_inner()?)?;
-        od.write(
-            "summary.json",
-            serde_json::to_string_pretty(&summary)?.as_bytes(),
-        )?;
-        for &a in &axes {
-            let points = st
-                .runs
-                .iter()
-                .filter(|r| r.angle_deg == 0.0 || r.axis == a)
-                .flat_map(|r| {
-                    r.per_cycle_blpc
-                        .iter()
-                        .enumerate()
-                        .map(move |(c, b)| ((c + 1) as f64, r.angle_deg, *b, r.status.to_string()))
-                })
-                .collect();
-            let map = MapData {
-                x: "cycle".into(),
-                y: format!("tilt about {a} [deg]"),
-                z: "blpc".into(),
-                points,
-                lines: Vec::new(),
-            };
-            write_map(&map, &od.path(&format!("stability_{a}")))?;
-        }
-        od.commit()?;
-    }
-    if args.common.json {
-        println!("{summary}");
-    } else {
-        println!(
+        None => None,
+    };
+    finish(od, &summary, args.common.json, || {
+        let mut text = format!(
             "{} on the {}: untilted blpc {:.4} ({}); {} runs in {:.2} s",
             design.name,
             model.name(),
@@ -160,14 +122,14 @@ pub fn run(args: &StabilityArgs) -> Result<()> {
             wall
         );
         for v in &st.verdicts {
-            println!(
-                "  {}: {} (margin {:.2}, worst at {}°)",
+            text += &format!(
+                "\n  {}: {} (margin {:.2}, worst at {}°)",
                 v.axis,
                 if v.stable { "stable" } else { "not stable" },
                 v.margin,
                 v.worst_angle_deg
             );
         }
-    }
-    Ok(())
+        text
+    })
 }

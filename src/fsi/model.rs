@@ -11,8 +11,8 @@ use crate::shell::statics::solve_static;
 use crate::sim::Surface;
 use crate::sim::driver::load_ramp;
 use crate::sim::metrics::Thresholds;
-use crate::sim::{DeformStatus, 
-    Clamp, DeformOutcome, DeformRequest, RunOptions, SimError, SimOutcome, Simulator,
+use crate::sim::{
+    Clamp, DeformOutcome, DeformRequest, DeformStatus, RunOptions, SimError, SimOutcome, Simulator,
 };
 use nalgebra::{Matrix6, Vector3};
 

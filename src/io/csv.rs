@@ -67,4 +67,3 @@ pub fn write_sorted(path: &Path, header: &[String], rows: &mut [csv::StringRecor
     write_atomic(path, &w.into_inner()?)?;
     Ok(())
 }
-

@@ -2,4 +2,5 @@
 pub mod atomic;
 pub mod csv;
 pub mod design_file;
+pub mod run_files;
 pub mod vtk;

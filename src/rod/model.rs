@@ -11,8 +11,8 @@ use crate::rod::stepper::{StepFailure, Stepper};
 use crate::sim::Surface;
 use crate::sim::driver::{Controls, Swimmer, Work, load_ramp, swim};
 use crate::sim::metrics::Thresholds;
-use crate::sim::{DeformStatus, 
-    Clamp, DeformOutcome, DeformRequest, RunOptions, SimError, SimOutcome, Simulator,
+use crate::sim::{
+    Clamp, DeformOutcome, DeformRequest, DeformStatus, RunOptions, SimError, SimOutcome, Simulator,
 };
 use nalgebra::{Matrix6, UnitQuaternion, Vector3};
 

@@ -120,7 +120,7 @@ impl SimStatus {
 
 impl std::fmt::Display for SimStatus {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.as_str())
+        f.pad(self.as_str())
     }
 }
 
@@ -150,7 +150,7 @@ impl DeformStatus {
 
 impl std::fmt::Display for DeformStatus {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
+        f.pad(match self {
             DeformStatus::Converged => "converged",
             DeformStatus::NotConverged => "not_converged",
         })

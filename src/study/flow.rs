@@ -1,7 +1,11 @@
 //! The flow a swimmer makes: velocity on the front (x–z), top (x–y) and side (y–z) planes, their
-//! streamlines, and the volume flow rates through them over a cycle.
-use crate::sim::FlowSample;
-use crate::sim::Surface;
+//! streamlines, and the volume flow rates through them over a cycle ([`flow_study`]).
+use crate::design::Design;
+use crate::io::atomic::OutputDir;
+use crate::io::vtk::pvd_collection;
+use crate::plot::{MapData, write_map};
+use crate::sim::{FlowSample, RunOptions, SimStatus, Simulator, Surface};
+use anyhow::{Result, bail};
 use nalgebra::Vector3;
 use serde::Serialize;
 
@@ -182,4 +186,99 @@ pub fn streamlines(
         }
     }
     lines
+}
+
+/// What [`flow_study`] found: the run's blpc and status, and the flow rates of its last cycle.
+#[derive(Debug, Clone, Serialize)]
+pub struct FlowStudy {
+    pub blpc: f64,
+    pub status: SimStatus,
+    pub rates: FlowRates,
+}
+
+/// Swims `design` for `cycles` cycles on `model` (one that resolves the flow) and writes the
+/// flow of the last cycle at `frames` instants into `od`: flow_<plane>.pvd series of .vtp grids
+/// (`resolution` points a side over 2L), flow_<plane>.png/.svg speed maps with streamlines at the
+/// last instant, and flow_rates.csv (Q_x, Q_y, Q_z over L̄³/T).
+pub fn flow_study(
+    model: &dyn Simulator,
+    design: &Design,
+    cycles: usize,
+    frames: usize,
+    resolution: usize,
+    od: &OutputDir,
+) -> Result<FlowStudy> {
+    let run = RunOptions {
+        cycles,
+        flow_frames: Some(frames),
+        ..Default::default()
+    };
+    let out = model.simulate(design, &run)?;
+    if out.flow_samples.is_empty() {
+        bail!(
+            "the run stopped before its last cycle (status {}): no flow to show",
+            out.status
+        );
+    }
+    let (l, l_bar, period) = (design.length(), design.l_bar(), design.period());
+    let rates = flow_rates(&out.flow_samples, l_bar, period, l, 60);
+    let mut series: Vec<(&str, Vec<(f64, String)>)> = Vec::new();
+    for (k, s) in out.flow_samples.iter().enumerate() {
+        for p in planes(s, l, resolution) {
+            let name = format!("flow_{}_{k:03}.vtp", p.name);
+            od.write(&name, p.surface().to_vtp()?.as_bytes())?;
+            match series.iter_mut().find(|(n, _)| *n == p.name) {
+                Some((_, v)) => v.push((s.t, name)),
+                None => series.push((p.name, vec![(s.t, name)])),
+            }
+            if k + 1 == out.flow_samples.len() {
+                write_map(&speed_map(&p, s, l), &od.path(&format!("flow_{}", p.name)))?;
+            }
+        }
+    }
+    for (plane, entries) in &series {
+        od.write(
+            &format!("flow_{plane}.pvd"),
+            pvd_collection(entries)?.as_bytes(),
+        )?;
+    }
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(["t_over_T", "qx", "qy", "qz"])?;
+    for (t, q) in rates.t_over_period.iter().zip(&rates.q) {
+        w.write_record([
+            t.to_string(),
+            q[0].to_string(),
+            q[1].to_string(),
+            q[2].to_string(),
+        ])?;
+    }
+    od.write("flow_rates.csv", &w.into_inner()?)?;
+    Ok(FlowStudy {
+        blpc: out.metrics.blpc,
+        status: out.status,
+        rates,
+    })
+}
+
+/// The speed [mm/s] over plane `p` of sample `s`, in mm from the centroid, with streamlines.
+fn speed_map(p: &PlaneField, s: &FlowSample, l: f64) -> MapData {
+    let c = s.centroid;
+    let coord = |q: &Vector3<f64>, axis: usize| (q[axis] - c[axis]) * 1e3;
+    let points = p
+        .points
+        .iter()
+        .zip(&p.u)
+        .map(|(q, u)| (coord(q, p.a), coord(q, p.b), u.norm() * 1e3, String::new()))
+        .collect();
+    let ua: Vec<f64> = p.u.iter().map(|u| u[p.a]).collect();
+    let ub: Vec<f64> = p.u.iter().map(|u| u[p.b]).collect();
+    let h = 2.0 * l * 1e3 / (p.res - 1) as f64;
+    let axis_name = |a: usize| ["x", "y", "z"][a];
+    MapData {
+        x: format!("{} [mm]", axis_name(p.a)),
+        y: format!("{} [mm]", axis_name(p.b)),
+        z: format!("speed [mm/s], {} plane", p.name),
+        points,
+        lines: streamlines(&ua, &ub, p.res, p.res, (-l * 1e3, -l * 1e3), h, 12),
+    }
 }

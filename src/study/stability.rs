@@ -2,7 +2,9 @@
 //! (yaw) by each angle, under the unchanged field, and its blpc is recorded cycle by cycle. An
 //! axis is stable when every tilted start settles back to the untilted steady speed.
 use crate::design::Design;
+use crate::io::atomic::OutputDir;
 use crate::numerics::parallel::{self, Par};
+use crate::plot::{MapData, write_map};
 use crate::sim::{RunOptions, SimError, SimStatus, Simulator};
 use nalgebra::{Rotation3, Vector3};
 use serde::Serialize;
@@ -127,4 +129,45 @@ pub fn stability(
         verdicts,
         margin,
     })
+}
+
+/// Stages stability.csv (blpc per axis, angle and cycle, with the run's status) and a map per
+/// axis of `axes` (stability_<axis>.png/.svg: angle × cycle) into `od`.
+pub fn write_files(st: &Stability, axes: &[char], od: &OutputDir) -> anyhow::Result<()> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(["axis", "angle_deg", "cycle", "blpc", "status"])?;
+    for r in &st.runs {
+        for (c, b) in r.per_cycle_blpc.iter().enumerate() {
+            w.write_record([
+                r.axis.to_string(),
+                r.angle_deg.to_string(),
+                (c + 1).to_string(),
+                b.to_string(),
+                r.status.to_string(),
+            ])?;
+        }
+    }
+    od.write("stability.csv", &w.into_inner()?)?;
+    for &a in axes {
+        let points = st
+            .runs
+            .iter()
+            .filter(|r| r.angle_deg == 0.0 || r.axis == a)
+            .flat_map(|r| {
+                r.per_cycle_blpc
+                    .iter()
+                    .enumerate()
+                    .map(move |(c, b)| ((c + 1) as f64, r.angle_deg, *b, r.status.to_string()))
+            })
+            .collect();
+        let map = MapData {
+            x: "cycle".into(),
+            y: format!("tilt about {a} [deg]"),
+            z: "blpc".into(),
+            points,
+            lines: Vec::new(),
+        };
+        write_map(&map, &od.path(&format!("stability_{a}")))?;
+    }
+    Ok(())
 }

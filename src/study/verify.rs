@@ -1,13 +1,19 @@
 //! Surrogate against full model on the same designs: blpc and status side by side, and how well
 //! they agree (relative error, rank correlation, direction), so users learn where the surrogate
 //! can be trusted.
+use crate::io::atomic::OutputDir;
+use crate::io::csv::{column, read_rows};
 use crate::model::ModelKind;
 use crate::numerics::parallel::{self, Par, all_threads};
+use crate::plot::write_parity;
 use crate::setup::Setup;
 use crate::sim::{RunOptions, SimStatus, Simulator, run_summary};
-use anyhow::Result;
+use crate::sweep::plan::Plan;
+use crate::sweep::run::Manifest;
+use anyhow::{Context, Result};
 use serde::Serialize;
 use serde_json::{Map, Value};
+use std::path::Path;
 
 /// One design on both models.
 #[derive(Debug, Clone, Serialize)]
@@ -100,6 +106,9 @@ pub fn predict(
     Ok(out)
 }
 
+/// Both models, as a verification loads them.
+pub const BOTH_MODELS: [ModelKind; 2] = [ModelKind::Surrogate, ModelKind::Full];
+
 /// Runs every case (label, setup with both models loaded) for `cycles` cycles on both models,
 /// in parallel.
 pub fn verify(cases: &[(String, Setup)], cycles: usize) -> Result<(Vec<VerifyRow>, Agreement)> {
@@ -112,7 +121,9 @@ pub fn verify(cases: &[(String, Setup)], cycles: usize) -> Result<(Vec<VerifyRow
         )?;
         let num = |model: &str, key: &str| predictions[model][key].as_f64().unwrap_or(f64::NAN);
         let status = |model: &str| -> Result<SimStatus> {
-            Ok(serde_json::from_value(predictions[model]["status"].clone())?)
+            Ok(serde_json::from_value(
+                predictions[model]["status"].clone(),
+            )?)
         };
         let (s, f) = (num("surrogate", "blpc"), num("full", "blpc"));
         Ok(VerifyRow {
@@ -156,6 +167,59 @@ pub fn verify(cases: &[(String, Setup)], cycles: usize) -> Result<(Vec<VerifyRow
             / n,
     };
     Ok((rows, agreement))
+}
+
+/// The `top` fastest points of the sweep in `dir` that swam (steady or unsteady), as (label,
+/// setup with both models loaded and `sets` applied after the plan's), and the plan's cycles.
+pub fn sweep_cases(
+    dir: &Path,
+    top: usize,
+    sets: &[String],
+) -> Result<(Vec<(String, Setup)>, usize)> {
+    let manifest = Manifest::read(dir)?;
+    let plan = Plan::load(Path::new(&manifest.plan_path), &BOTH_MODELS, sets)
+        .with_context(|| format!("reloading the sweep's plan {}", manifest.plan_path))?;
+    let (header, rows) = read_rows(&dir.join("rows.csv"), false)?;
+    let (ib, is) = (
+        column(&header, "blpc", "targets")?,
+        column(&header, "status", "targets")?,
+    );
+    let mut best: Vec<(usize, f64)> = rows
+        .iter()
+        .filter(|r| matches!(&r[is], "steady" | "unsteady"))
+        .filter_map(|r| Some((r[0].parse().ok()?, r[ib].parse().ok()?)))
+        .collect();
+    best.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let cases = best
+        .iter()
+        .take(top)
+        .map(|&(id, _)| {
+            (
+                format!("{} point {id} ({})", dir.display(), plan.describe(id)),
+                plan.setup_at(id),
+            )
+        })
+        .collect();
+    Ok((cases, plan.cycles))
+}
+
+/// Stages verify.csv (one row a design) and the parity plot (parity.png/.svg) into `od`.
+pub fn write_files(rows: &[VerifyRow], agreement: &Agreement, od: &OutputDir) -> Result<()> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r)?;
+    }
+    od.write("verify.csv", &w.into_inner()?)?;
+    let pairs: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| (r.surrogate_blpc, r.full_blpc))
+        .collect();
+    let title = format!(
+        "{} designs: rank correlation {:.2}, mean |rel. error| {:.2}",
+        agreement.designs, agreement.rank_correlation, agreement.mean_abs_relative_error
+    );
+    write_parity(&pairs, &title, &od.path("parity"))?;
+    Ok(())
 }
 
 #[cfg(test)]
