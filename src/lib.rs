@@ -4,8 +4,12 @@
 //! viscous fluid by a uniform, time-varying field. Two models answer the same questions for the
 //! same [`design::Design`]: the fast surrogate ([`rod`]: Kirchhoff rod, resistive-force drag,
 //! hard-magnetic body torques) and the full-order model ([`shell`] in Stokes flow through
-//! regularized Stokeslets, [`stokes`], coupled in [`fsi`]). [`optimize`] searches designs on
-//! either under contact, steadiness and stability constraints.
+//! regularized Stokeslets, [`stokes`], coupled in [`fsi`]), both behind [`sim::Simulator`] and
+//! built by the factory in [`model`]. A [`setup::Setup`] loads a design and its models once and
+//! evaluates points of the parameter vocabulary ([`params`]) in memory, for sweeps ([`sweep`]),
+//! studies ([`study`]) and the optimizer ([`optimize`]), which searches designs on either model
+//! under contact, steadiness and stability constraints. [`cli`] is a thin layer over the library:
+//! no other module imports it.
 pub mod cli;
 pub mod design;
 pub mod error;

@@ -348,7 +348,6 @@ mod tests {
         };
         let dir = segments[1].direction.unwrap();
         assert!((dir[0] - 0.5).abs() < 1e-15 && (dir[2] - 0.8660254037844386).abs() < 1e-15);
-        let mut d = d;
         if let Magnetization::Segments { segments } = &mut d.magnetization {
             segments[1].direction = Some([0.5, 0.0, 0.8660254037844386]);
         }

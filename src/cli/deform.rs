@@ -1,7 +1,6 @@
 //! `magswim deform`: static shape of the clamped design in a static field.
-use super::{DesignArgs, design_label, finish};
+use super::{DesignArgs, design_label, finish, stage};
 use crate::error::InputError;
-use crate::io::atomic::OutputDir;
 use crate::sim::Simulator;
 use crate::sim::{Clamp, DeformRequest};
 use anyhow::{Result, bail};
@@ -77,17 +76,13 @@ pub fn run(args: &DeformArgs) -> Result<()> {
         "iterations": out.iterations,
         "wall_s": wall,
     });
-    let od = match &args.out {
-        Some(dir) => {
-            let od = OutputDir::create(dir)?;
-            od.write(
-                "deformed.vtk",
-                out.surface.to_legacy_vtk(&design.name)?.as_bytes(),
-            )?;
-            Some(od)
-        }
-        None => None,
-    };
+    let od = stage(args.out.as_deref(), |od| {
+        od.write(
+            "deformed.vtk",
+            out.surface.to_legacy_vtk(&design.name)?.as_bytes(),
+        )?;
+        Ok(())
+    })?;
     finish(od, &summary, args.common.json, || {
         format!(
             "{} clamped at {:?}, {} mT at {}° (q = {:.3}): tip (x, y, z)/L = ({:.5}, {:.5}, {:.5}), tip angle {:.2}°, {}",

@@ -140,6 +140,20 @@ impl DesignArgs {
     }
 }
 
+/// The output directory `out` (if any) with the files of `files` staged in it, to be committed
+/// by [`finish`].
+fn stage(
+    out: Option<&std::path::Path>,
+    files: impl FnOnce(&OutputDir) -> Result<()>,
+) -> Result<Option<OutputDir>> {
+    let Some(dir) = out else {
+        return Ok(None);
+    };
+    let od = OutputDir::create(dir).with_context(|| format!("creating {}", dir.display()))?;
+    files(&od)?;
+    Ok(Some(od))
+}
+
 /// The ending every command shares: `summary` written as summary.json into `out` (beside what
 /// the command staged there) and the directory committed, then the summary printed as one JSON
 /// object (`json`) or as `text`.

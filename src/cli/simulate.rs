@@ -1,11 +1,10 @@
 //! `magswim simulate`: swim a design and report blpc, speed and status.
-use super::{DesignArgs, design_label, finish};
-use crate::io::atomic::OutputDir;
+use super::{DesignArgs, design_label, finish, stage};
 use crate::io::run_files::write_run;
 use crate::sim::Simulator;
 use crate::sim::{RunOptions, run_summary};
 use crate::study::flow::planes;
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use clap::Args;
 use serde_json::json;
 use std::path::PathBuf;
@@ -74,23 +73,18 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         args.cycles,
     );
     summary["wall_s"] = json!(wall);
-    let od = match &args.out {
-        Some(dir) => {
-            let od =
-                OutputDir::create(dir).with_context(|| format!("creating {}", dir.display()))?;
-            write_run(&od, &out)?;
-            if let (Some(sample), Some(res)) = (&out.final_flow, args.flow) {
-                for p in planes(sample, design.length(), res) {
-                    od.write(
-                        &format!("flow_{}.vtp", p.name),
-                        p.surface().to_vtp()?.as_bytes(),
-                    )?;
-                }
+    let od = stage(args.out.as_deref(), |od| {
+        write_run(od, &out)?;
+        if let (Some(sample), Some(res)) = (&out.final_flow, args.flow) {
+            for p in planes(sample, design.length(), res) {
+                od.write(
+                    &format!("flow_{}.vtp", p.name),
+                    p.surface().to_vtp()?.as_bytes(),
+                )?;
             }
-            Some(od)
         }
-        None => None,
-    };
+        Ok(())
+    })?;
     finish(od, &summary, args.common.json, || {
         let (nd, m) = (design.nondim(), &out.metrics);
         let cycles: Vec<String> = m.per_cycle_blpc.iter().map(|b| format!("{b:.4}")).collect();

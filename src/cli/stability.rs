@@ -1,8 +1,7 @@
 //! `magswim stability`: blpc per cycle after an initial tilt about x, y and z, a map per axis and
 //! a verdict with a stability margin.
-use super::{DesignArgs, design_label, finish};
+use super::{DesignArgs, design_label, finish, stage};
 use crate::error::{InputError, check_count};
-use crate::io::atomic::OutputDir;
 use crate::numerics::parallel::all_threads;
 use crate::sim::Simulator;
 use crate::study::stability::{stability, write_files};
@@ -103,14 +102,7 @@ pub fn run(args: &StabilityArgs) -> Result<()> {
     summary["design"] = design_label(&args.common.design).into();
     summary["model"] = model.name().into();
     summary["wall_s"] = wall.into();
-    let od = match &args.out {
-        Some(dir) => {
-            let od = OutputDir::create(dir)?;
-            write_files(&st, &axes, &od)?;
-            Some(od)
-        }
-        None => None,
-    };
+    let od = stage(args.out.as_deref(), |od| write_files(&st, &axes, od))?;
     finish(od, &summary, args.common.json, || {
         let mut text = format!(
             "{} on the {}: untilted blpc {:.4} ({}); {} runs in {:.2} s",

@@ -1,8 +1,7 @@
 //! `magswim verify`: rerun designs, or the best points of a sweep, on both models and report
 //! how far the surrogate can be trusted.
-use super::finish;
+use super::{finish, stage};
 use crate::error::{InputError, check_count};
-use crate::io::atomic::OutputDir;
 use crate::setup::Setup;
 use crate::study::verify::{BOTH_MODELS, sweep_cases, verify, write_files};
 use anyhow::{Context, Result, bail};
@@ -57,14 +56,7 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
     }
     let (rows, agreement) = verify(&cases, cycles)?;
     let summary = json!({ "cycles": cycles, "rows": rows, "agreement": agreement });
-    let od = match &args.out {
-        Some(dir) => {
-            let od = OutputDir::create(dir)?;
-            write_files(&rows, &agreement, &od)?;
-            Some(od)
-        }
-        None => None,
-    };
+    let od = stage(args.out.as_deref(), |od| write_files(&rows, &agreement, od))?;
     finish(od, &summary, args.json, || {
         let mut text = format!(
             "{:<50} {:>10} {:>12} {:>10} {:>12} {:>9}",

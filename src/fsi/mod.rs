@@ -3,9 +3,8 @@
 //! The solid ([`crate::shell`]) in Stokes flow through regularized Stokeslets on its mesh nodes
 //! ([`crate::stokes`]), stepped implicitly in time ([`stepper`]) with Newton–Krylov solves
 //! preconditioned by a reused dense factorization ([`operator`]); swimming runs through the
-//! shared driver ([`run`]), the flow the film makes ([`flow`]), and the [`crate::sim::Simulator`]
+//! shared driver ([`run`]), with the flow the film makes, and the [`crate::sim::Simulator`]
 //! face ([`model`]) with its settings ([`settings`]).
-pub mod flow;
 pub mod model;
 pub mod operator;
 pub mod run;

@@ -1,7 +1,6 @@
 //! A swimming run of the full model: the stepper driven through the field protocol, with the
 //! metrics, regimes, frames and flow planes every model reports (see [`crate::sim`]).
 use crate::design::Design;
-use crate::fsi::flow::NodeForces;
 use crate::fsi::operator::best_fit_rotation;
 use crate::fsi::settings::FullSettings;
 use crate::fsi::{FsiOptions, FsiStepper, StepFailure};
@@ -12,7 +11,7 @@ use crate::shell::mesh::ShellMesh;
 use crate::sim::Surface;
 use crate::sim::driver::{self, Controls, SwimObserver, Swimmer, Work};
 use crate::sim::{Drive, FlowSample, RunOptions, SimError, SimOutcome, SimStatus};
-use crate::stokes::Stokeslets;
+use crate::stokes::{PointForces, Stokeslets};
 use nalgebra::{UnitQuaternion, Vector3};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -121,7 +120,7 @@ impl FullSwimmer<'_> {
         FlowSample {
             t,
             centroid: self.centroid_of(&x),
-            field: Arc::new(NodeForces {
+            field: Arc::new(PointForces {
                 forces: self.stepper.fluid_forces(&x, &drive.value(t)),
                 points: x,
                 fluid: *self.stepper.fluid(),
@@ -183,7 +182,7 @@ struct FlowFrames {
 
 impl SwimObserver<FullSwimmer<'_>> for FlowFrames {
     fn last_cycle_step(&mut self, s: &mut FullSwimmer<'_>, step: usize, t: f64, drive: &Drive) {
-        if step % self.every == 0 && self.samples.len() < self.count {
+        if step.is_multiple_of(self.every) && self.samples.len() < self.count {
             self.samples.push(s.flow_sample(drive, t));
         }
     }

@@ -88,10 +88,10 @@ impl Request {
             )
             .into());
         }
-        if let Some(b) = self.bidirectional {
-            if !(b > 0.0 && b <= 2.0) {
-                return Err(InputError::range("--bidirectional", b, "(0, 2]").into());
-            }
+        if let Some(b) = self.bidirectional
+            && !(b > 0.0 && b <= 2.0)
+        {
+            return Err(InputError::range("--bidirectional", b, "(0, 2]").into());
         }
         let mut kinds = vec![self.model];
         if self.verify && self.model != ModelKind::Full {

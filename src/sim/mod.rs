@@ -148,18 +148,25 @@ impl DeformStatus {
     }
 }
 
-impl std::fmt::Display for DeformStatus {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.pad(match self {
+impl DeformStatus {
+    /// Lower-case name used in JSON.
+    pub fn as_str(self) -> &'static str {
+        match self {
             DeformStatus::Converged => "converged",
             DeformStatus::NotConverged => "not_converged",
-        })
+        }
+    }
+}
+
+impl std::fmt::Display for DeformStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(self.as_str())
     }
 }
 
 impl PartialEq<&str> for DeformStatus {
     fn eq(&self, name: &&str) -> bool {
-        self.to_string() == *name
+        self.as_str() == *name
     }
 }
 

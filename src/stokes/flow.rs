@@ -1,20 +1,20 @@
-//! The flow the film makes: the forces its nodes exert on the fluid, carried by the regularized
-//! Stokeslets of the run, as the [`FlowField`] of the simulator interface.
+//! The flow of point forces in a regularized-Stokeslet fluid, as the [`FlowField`] a simulator
+//! reports: what the full model's film makes at one instant, evaluable anywhere.
 use crate::sim::FlowField;
 use crate::stokes::Stokeslets;
 use nalgebra::Vector3;
 
-/// Point forces on the fluid at the film's nodes, in the run's fluid.
+/// Point forces on the fluid at `points`, in `fluid`.
 #[derive(Debug, Clone)]
-pub struct NodeForces {
+pub struct PointForces {
     pub fluid: Stokeslets,
-    /// Node positions [m].
+    /// Force points [m].
     pub points: Vec<Vector3<f64>>,
-    /// Force each node exerts on the fluid [N].
+    /// Force each point exerts on the fluid [N].
     pub forces: Vec<Vector3<f64>>,
 }
 
-impl FlowField for NodeForces {
+impl FlowField for PointForces {
     fn velocity(&self, at: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
         self.fluid.velocity(at, &self.points, &self.forces)
     }
