@@ -4,8 +4,10 @@
 use crate::design::{Design, Magnetization};
 use crate::error::InputError;
 use crate::io::atomic::OutputDir;
+use crate::model::Model;
 use crate::setup::Setup;
 use crate::shell::mesh::{ShellMesh, mesh_design};
+use crate::sim::Simulator;
 use anyhow::Result;
 use serde_json::{Value, json};
 use std::collections::HashMap;
@@ -124,16 +126,16 @@ pub fn magnetization_plan(design: &Design) -> Vec<String> {
                             format!("x = {a:.3}–{b:.3} mm: not magnetized")
                         }
                         (Some(d), m) => {
-                            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                            let u = crate::design::unit_vector(d).unwrap_or_default();
                             let parts = seg
                                 .parts
                                 .as_ref()
                                 .map_or(String::new(), |p| format!(", parts {p:?}"));
                             format!(
                                 "x = {a:.3}–{b:.3} mm: along ({:.3}, {:.3}, {:.3}), {} kA/m{parts}",
-                                d[0] / n,
-                                d[1] / n,
-                                d[2] / n,
+                                u.x,
+                                u.y,
+                                u.z,
                                 m.unwrap_or(design.material.remanent_magnetization_ka_per_m)
                             )
                         }
@@ -153,6 +155,40 @@ pub fn magnetization_plan(design: &Design) -> Vec<String> {
                 .unwrap_or(design.material.remanent_magnetization_ka_per_m)
         )],
     }
+}
+
+/// Stages models/surrogate.toml, models/full.toml (for the models `setup` loaded) and
+/// models/regimes.toml with every setting as the setup has it, overrides applied: the design
+/// beside them reads them first, so it reloads to the exported predictions.
+fn write_models(setup: &Setup, od: &OutputDir) -> Result<()> {
+    let header = |what: &str| {
+        format!(
+            "# {what} with which magswim {} made the predictions of spec.json (read by ../design.toml).\n",
+            env!("CARGO_PKG_VERSION")
+        )
+    };
+    let mut regimes = None;
+    for m in setup.models()? {
+        let (file, what, text) = match &m {
+            Model::Surrogate(r) => (
+                "surrogate.toml",
+                "Surrogate settings",
+                toml::to_string(&r.settings)?,
+            ),
+            Model::Full(f) => (
+                "full.toml",
+                "Full-model settings",
+                toml::to_string(&f.settings)?,
+            ),
+        };
+        od.write_in("models", file, (header(what) + &text).as_bytes())?;
+        regimes = Some(m.thresholds());
+    }
+    if let Some(th) = regimes {
+        let text = header("Regime thresholds") + &toml::to_string(&th)?;
+        od.write_in("models", "regimes.toml", text.as_bytes())?;
+    }
+    Ok(())
 }
 
 /// Writes the specification of the design of `setup` into `out` (design.toml, outline.svg,
@@ -261,6 +297,7 @@ pub fn write_spec(
     }
     let od = OutputDir::create(out)?;
     od.write("design.toml", toml::to_string(&design)?.as_bytes())?;
+    write_models(setup, &od)?;
     od.write("outline.svg", outline_svg(&loops).as_bytes())?;
     od.write("outline.dxf", outline_dxf(&loops).as_bytes())?;
     od.write("spec.json", serde_json::to_string_pretty(&spec)?.as_bytes())?;

@@ -13,7 +13,7 @@ use crate::sim::metrics::Thresholds;
 use crate::sim::{DeformOutcome, DeformRequest, RunOptions, SimError, SimOutcome, Simulator};
 use nalgebra::Matrix6;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Which model answers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -49,9 +49,11 @@ fn read<T: serde::de::DeserializeOwned + Validate>(
     prefix: &str,
     near: Option<&Path>,
     sets: &[String],
+    sources: &mut Vec<PathBuf>,
 ) -> Result<T, InputError> {
-    let t: T = load_settings(file, prefix, near, sets)?;
+    let (t, path): (T, PathBuf) = load_settings(file, prefix, near, sets)?;
     t.validate(prefix)?;
+    sources.push(path);
     Ok(t)
 }
 
@@ -59,9 +61,17 @@ impl RodModel {
     /// Settings from models/surrogate.toml (searched near `near`) with `surrogate.*` overrides
     /// (prefix stripped), and the regime thresholds of models/regimes.toml.
     pub fn load(near: Option<&Path>, sets: &[String]) -> Result<Self, InputError> {
+        Self::load_sources(near, sets, &mut Vec::new())
+    }
+
+    fn load_sources(
+        near: Option<&Path>,
+        sets: &[String],
+        sources: &mut Vec<PathBuf>,
+    ) -> Result<Self, InputError> {
         Ok(RodModel {
-            settings: read("surrogate.toml", "surrogate", near, sets)?,
-            regimes: read("regimes.toml", "regimes", near, &[])?,
+            settings: read("surrogate.toml", "surrogate", near, sets, sources)?,
+            regimes: read("regimes.toml", "regimes", near, &[], sources)?,
         })
     }
 }
@@ -70,9 +80,17 @@ impl FullModel {
     /// Settings from models/full.toml (searched near `near`) with `full.*` overrides (prefix
     /// stripped), and the regime thresholds of models/regimes.toml.
     pub fn load(near: Option<&Path>, sets: &[String]) -> Result<Self, InputError> {
+        Self::load_sources(near, sets, &mut Vec::new())
+    }
+
+    fn load_sources(
+        near: Option<&Path>,
+        sets: &[String],
+        sources: &mut Vec<PathBuf>,
+    ) -> Result<Self, InputError> {
         Ok(FullModel {
-            settings: read("full.toml", "full", near, sets)?,
-            regimes: read("regimes.toml", "regimes", near, &[])?,
+            settings: read("full.toml", "full", near, sets, sources)?,
+            regimes: read("regimes.toml", "regimes", near, &[], sources)?,
         })
     }
 }
@@ -101,14 +119,24 @@ impl Model {
         near: Option<&Path>,
         sets: &[String],
     ) -> Result<Model, InputError> {
+        Self::load_sources(kind, near, sets, &mut Vec::new())
+    }
+
+    /// [`Model::load`], adding the files it read to `sources`.
+    pub fn load_sources(
+        kind: ModelKind,
+        near: Option<&Path>,
+        sets: &[String],
+        sources: &mut Vec<PathBuf>,
+    ) -> Result<Model, InputError> {
         let own = prefixed(sets, &format!("{}.", kind.name()));
         let mut model = match kind {
-            ModelKind::Surrogate => Model::Surrogate(RodModel::load(near, &own)?),
-            ModelKind::Full => Model::Full(FullModel::load(near, &own)?),
+            ModelKind::Surrogate => Model::Surrogate(RodModel::load_sources(near, &own, sources)?),
+            ModelKind::Full => Model::Full(FullModel::load_sources(near, &own, sources)?),
         };
         let regime_sets = prefixed(sets, "regimes.");
         if !regime_sets.is_empty() {
-            *model.regimes_mut() = read("regimes.toml", "regimes", near, &regime_sets)?;
+            *model.regimes_mut() = read("regimes.toml", "regimes", near, &regime_sets, sources)?;
         }
         Ok(model)
     }

@@ -5,9 +5,11 @@
 //! [`Setup::with`] of one loaded setup: no file is read and no number turned into text again.
 use crate::design::Design;
 use crate::error::InputError;
-use crate::io::design_file::load_design;
+use crate::io::design_file::load_design_sources;
+use crate::io::fingerprint;
 use crate::model::{Model, ModelKind, is_model_set};
 use crate::params::{Parameter, apply};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// A loaded design, its models, and the parameters to apply.
@@ -22,6 +24,8 @@ pub struct Setup {
     params: Vec<(Parameter, f64)>,
     /// The models loaded, with their overrides.
     models: Vec<Model>,
+    /// Every file read: the design, its presets, the model settings.
+    sources: Vec<PathBuf>,
 }
 
 impl Setup {
@@ -29,16 +33,19 @@ impl Setup {
     /// settings of each model of `kinds` with theirs (`surrogate.*`, `full.*`, `regimes.*`).
     pub fn load(path: &Path, sets: &[String], kinds: &[ModelKind]) -> Result<Setup, InputError> {
         let design_sets: Vec<String> = sets.iter().filter(|s| !is_model_set(s)).cloned().collect();
-        let base = load_design(path, &design_sets)?;
+        let (base, mut sources) = load_design_sources(path, &design_sets)?;
         let models = kinds
             .iter()
-            .map(|&k| Model::load(k, Some(path), sets))
+            .map(|&k| Model::load_sources(k, Some(path), sets, &mut sources))
             .collect::<Result<_, _>>()?;
+        sources.sort();
+        sources.dedup();
         Ok(Setup {
             path: path.to_path_buf(),
             base,
             params: Vec::new(),
             models,
+            sources,
         })
     }
 
@@ -47,6 +54,18 @@ impl Setup {
         let mut s = self.clone();
         s.params.extend_from_slice(point);
         s
+    }
+
+    /// Every input file (design, presets, model settings) and the fingerprint of its content
+    /// now: what a resumed run must find unchanged.
+    pub fn inputs(&self) -> BTreeMap<String, String> {
+        self.sources
+            .iter()
+            .map(|p| {
+                let bytes = std::fs::read(p).unwrap_or_default();
+                (p.display().to_string(), fingerprint(&bytes))
+            })
+            .collect()
     }
 
     /// The parameters applied on top of the design file.
@@ -85,6 +104,11 @@ impl Setup {
             }
         }
         Ok(m)
+    }
+
+    /// Every loaded model with the model parameters applied.
+    pub fn models(&self) -> Result<Vec<Model>, InputError> {
+        self.models.iter().map(|m| self.model(m.kind())).collect()
     }
 
     /// The design and the model of `kind`.

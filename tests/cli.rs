@@ -42,7 +42,7 @@ fn bad_design_files_fail_with_the_field_named() {
         ),
         (
             Box::new(|t: String| t.replace("thickness_mm = 0.185", "thickness_mm = -0.1")),
-            vec!["geometry.thickness_mm", "(0, "],
+            vec!["geometry.thickness_mm", "[0.0001, "],
         ),
         (
             Box::new(|t: String| t.replace("length = 0.55", "length = 0.75")),

@@ -1,9 +1,8 @@
 //! `magswim deform`: static shape of the clamped design in a static field.
-use super::{DesignArgs, design_label, finish, stage};
-use crate::error::InputError;
+use super::{DesignArgs, design_label, finish, number, stage};
 use crate::sim::Simulator;
 use crate::sim::{Clamp, DeformRequest};
-use anyhow::{Result, bail};
+use anyhow::Result;
 use clap::{Args, ValueEnum};
 use serde_json::json;
 use std::path::PathBuf;
@@ -21,10 +20,10 @@ pub struct DeformArgs {
     #[command(flatten)]
     pub common: DesignArgs,
     /// Static field magnitude [mT].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = number(0.0, 1e4, true))]
     pub field_mt: f64,
     /// Field angle to the body axis (clamp to tip), towards the film normal [deg].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = number(-360.0, 360.0, true))]
     pub angle: f64,
     /// Which end is clamped.
     #[arg(long, value_enum, default_value = "s0")]
@@ -35,16 +34,6 @@ pub struct DeformArgs {
 }
 
 pub fn run(args: &DeformArgs) -> Result<()> {
-    if !(args.field_mt.is_finite() && (0.0..=1e4).contains(&args.field_mt)) {
-        bail!(InputError::range(
-            "--field-mt",
-            args.field_mt,
-            "[0, 10000] mT"
-        ));
-    }
-    if !(args.angle.is_finite() && (-360.0..=360.0).contains(&args.angle)) {
-        bail!(InputError::range("--angle", args.angle, "[-360, 360] deg"));
-    }
     let (design, model) = args.common.load()?;
     let clamp = match args.clamp {
         ClampArg::S0 => Clamp::S0,

@@ -1,6 +1,6 @@
 //! `magswim export`: a design as a lab specification (design file, outline SVG/DXF in mm, sheet
 //! in JSON and Markdown with the predictions of one or both models).
-use super::DesignArgs;
+use super::{DesignArgs, count};
 use crate::export::write_spec;
 use crate::model::ModelKind;
 use crate::numerics::parallel::all_threads;
@@ -23,7 +23,7 @@ pub struct ExportArgs {
     #[arg(long, value_enum)]
     pub verify: Option<VerifyModel>,
     /// Cycles of the predictions.
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, allow_negative_numbers = true, value_parser = count(1, 1000))]
     pub cycles: usize,
     /// Output directory: design.toml, outline.svg, outline.dxf, spec.json, spec.md.
     #[arg(long)]
@@ -31,12 +31,14 @@ pub struct ExportArgs {
 }
 
 pub fn run(args: &ExportArgs) -> Result<()> {
-    crate::error::check_count("--cycles", args.cycles, 1, 1000)?;
     let mut models = vec![ModelKind::Surrogate];
     if args.verify.is_some() {
         models.push(ModelKind::Full);
     }
-    let setup = args.common.setup_for(&models)?;
+    // Both models' settings, so that the export carries every override.
+    let setup = args
+        .common
+        .setup_for(&[ModelKind::Surrogate, ModelKind::Full])?;
     let predictions = predict(&setup, &models, args.cycles, all_threads())?;
     let (dir, blpc) = write_spec(
         &setup,

@@ -1,9 +1,8 @@
 //! `magswim flow`: the flow a swimmer makes over its last cycle, on the full model: velocity on
 //! the front (x–z), top (x–y) and side (y–z) planes (VTK series, PNG/SVG maps with streamlines)
 //! and the volume flow rates through them, normalised by L̄³/T, beside blpc.
-use super::{DesignArgs, design_label, finish};
-use crate::error::{InputError, check_count};
-use crate::io::atomic::OutputDir;
+use super::{DesignArgs, count, design_label, finish, out_dir};
+use crate::error::InputError;
 use crate::sim::Simulator;
 use crate::study::flow::flow_study;
 use anyhow::{Result, bail};
@@ -16,13 +15,13 @@ pub struct FlowArgs {
     #[command(flatten)]
     pub common: DesignArgs,
     /// Cycles to swim; the flow is sampled in the last one.
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, allow_negative_numbers = true, value_parser = count(1, 1000))]
     pub cycles: usize,
     /// Instants of the last cycle at which the flow is evaluated.
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = 8, allow_negative_numbers = true, value_parser = count(1, 1000))]
     pub frames: usize,
     /// Grid points a side of each plane (over 2L).
-    #[arg(long, default_value_t = 41)]
+    #[arg(long, default_value_t = 41, allow_negative_numbers = true, value_parser = count(3, 400))]
     pub resolution: usize,
     /// Output directory (flow_<plane>.pvd with .vtp frames, maps, flow_rates.csv, summary.json).
     #[arg(long, default_value = "flow")]
@@ -30,9 +29,6 @@ pub struct FlowArgs {
 }
 
 pub fn run(args: &FlowArgs) -> Result<()> {
-    check_count("--cycles", args.cycles, 1, 1000)?;
-    check_count("--frames", args.frames, 1, 1000)?;
-    check_count("--resolution", args.resolution, 3, 400)?;
     let (design, model) = args.common.load()?;
     if model.name() != "full" {
         bail!(InputError::invalid(
@@ -40,7 +36,7 @@ pub fn run(args: &FlowArgs) -> Result<()> {
             "the flow needs --model full (the surrogate does not resolve it)"
         ));
     }
-    let od = OutputDir::create(&args.out)?;
+    let od = out_dir(&args.out)?;
     let f = flow_study(
         &model,
         &design,

@@ -140,6 +140,35 @@ impl DesignArgs {
     }
 }
 
+/// clap parser of an integer flag in [lo, hi]: a negative or out-of-range value is refused with
+/// the range named (exit code 2). Use with `allow_negative_numbers`, so that "-1" is a value.
+fn count(lo: usize, hi: usize) -> impl Fn(&str) -> Result<usize, String> + Clone + Send + Sync {
+    move |text| match text.trim().parse::<i128>() {
+        Ok(v) if (lo as i128..=hi as i128).contains(&v) => Ok(v as usize),
+        _ => Err(format!(
+            "{text} is out of range: allowed integer in [{lo}, {hi}]"
+        )),
+    }
+}
+
+/// clap parser of a number flag in (lo, hi] (or [lo, hi] with `closed`): non-finite and
+/// out-of-range values are refused with the range named (exit code 2).
+fn number(
+    lo: f64,
+    hi: f64,
+    closed: bool,
+) -> impl Fn(&str) -> Result<f64, String> + Clone + Send + Sync {
+    move |text| {
+        let v: f64 = text
+            .trim()
+            .parse()
+            .map_err(|_| format!("{text:?} is not a number"))?;
+        crate::error::check_range("value", v, lo, hi, closed)
+            .map(|()| v)
+            .map_err(|e| e.to_string().replacen("value = ", "", 1))
+    }
+}
+
 /// The output directory `out` (if any) with the files of `files` staged in it, to be committed
 /// by [`finish`].
 fn stage(
@@ -149,9 +178,16 @@ fn stage(
     let Some(dir) = out else {
         return Ok(None);
     };
-    let od = OutputDir::create(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let od = out_dir(dir)?;
     files(&od)?;
     Ok(Some(od))
+}
+
+/// The staged output directory `dir`; one that cannot be made (a file, an unwritable place) is
+/// bad input naming --out.
+fn out_dir(dir: &std::path::Path) -> Result<OutputDir, InputError> {
+    OutputDir::create(dir)
+        .map_err(|e| InputError::invalid("--out", format!("cannot write {}: {e}", dir.display())))
 }
 
 /// The ending every command shares: `summary` written as summary.json into `out` (beside what

@@ -1,12 +1,12 @@
 //! `magswim optimize`: the fastest design that stays steady, stable and clear of itself, found
 //! on the surrogate, optionally verified on the full model, and exported as a lab specification.
-use super::Model;
 use super::export::VerifyModel;
 use super::stability::{parse_angles, parse_axes};
+use super::{Model, count};
 use crate::design::Bound;
 use crate::error::InputError;
 use crate::optimize::job::run as run_job;
-use crate::optimize::request::{DEFAULT_DESIGN, Request};
+use crate::optimize::request::{BUDGET, CYCLES, DEFAULT_DESIGN, Request, SEARCHES, STARTS, TOP};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -22,10 +22,10 @@ pub struct OptimizeArgs {
     #[arg(long, value_enum)]
     pub verify: Option<VerifyModel>,
     /// Candidates to verify (distinct feasible points, fastest first).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, allow_negative_numbers = true, value_parser = count(TOP.0, TOP.1))]
     pub top: usize,
     /// Most evaluations, the global start included.
-    #[arg(long, default_value_t = 150)]
+    #[arg(long, default_value_t = 150, allow_negative_numbers = true, value_parser = count(BUDGET.0, BUDGET.1))]
     pub budget: usize,
     /// Output directory (default optimize-<design>).
     #[arg(long)]
@@ -41,7 +41,7 @@ pub struct OptimizeArgs {
     pub vary: Vec<String>,
     /// Largest field amplitude the coils give [mT] (default: the design's [optimize]
     /// coil_max_mt, else 20).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub coil_max_mt: Option<f64>,
     /// Axes of the stability constraint (x roll, y pitch, z yaw), or "none". Roll is left out
     /// by default: for a film magnetized along x under a field in the x–z plane, roll about x
@@ -53,19 +53,19 @@ pub struct OptimizeArgs {
     #[arg(long, default_value = "45,90")]
     pub stability_angles: String,
     /// Relative tolerance of the stability constraint.
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     pub stability_tolerance: f64,
     /// Require on-the-fly reversal with at least this completeness (−blpc after/before).
-    #[arg(long, value_name = "MIN")]
+    #[arg(long, value_name = "MIN", allow_negative_numbers = true)]
     pub bidirectional: Option<f64>,
     /// Points of the global start (a Halton sequence over the bounds), besides the design.
-    #[arg(long, default_value_t = 40)]
+    #[arg(long, default_value_t = 40, allow_negative_numbers = true, value_parser = count(STARTS.0, STARTS.1))]
     pub starts: usize,
     /// Most local searches, from the best distinct starts in turn, while the budget lasts.
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = 8, allow_negative_numbers = true, value_parser = count(SEARCHES.0, SEARCHES.1))]
     pub searches: usize,
     /// Cycles per evaluation.
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, allow_negative_numbers = true, value_parser = count(CYCLES.0, CYCLES.1))]
     pub cycles: usize,
     /// Fluid number Fn held during the search (sets the viscosity; default: the design's).
     #[arg(long = "fn", allow_negative_numbers = true)]

@@ -1,7 +1,7 @@
 //! `magswim reverse`: reverse the field during the run and report whether, how fast and how
 //! completely the swimming direction follows.
-use super::{DesignArgs, design_label, finish};
-use crate::error::{InputError, check_count};
+use super::{DesignArgs, count, design_label, finish};
+use crate::error::InputError;
 use crate::sim::Simulator;
 use crate::study::reverse::reverse;
 use anyhow::{Result, bail};
@@ -12,16 +12,15 @@ pub struct ReverseArgs {
     #[command(flatten)]
     pub common: DesignArgs,
     /// Cycle at whose start the field is reversed (0-based; at least 1).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, allow_negative_numbers = true, value_parser = count(1, 1000))]
     pub at_cycle: usize,
     /// Total cycles (default: twice --at-cycle).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = count(2, 2000))]
     pub cycles: Option<usize>,
 }
 
 pub fn run(args: &ReverseArgs) -> Result<()> {
     let cycles = args.cycles.unwrap_or(2 * args.at_cycle);
-    check_count("--at-cycle", args.at_cycle, 1, 1000)?;
     if cycles <= args.at_cycle || cycles > 2000 {
         bail!(InputError::range(
             "--cycles",

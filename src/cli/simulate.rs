@@ -1,5 +1,5 @@
 //! `magswim simulate`: swim a design and report blpc, speed and status.
-use super::{DesignArgs, design_label, finish, stage};
+use super::{DesignArgs, count, design_label, finish, stage};
 use crate::io::run_files::write_run;
 use crate::sim::Simulator;
 use crate::sim::{RunOptions, run_summary};
@@ -14,7 +14,7 @@ pub struct SimulateArgs {
     #[command(flatten)]
     pub common: DesignArgs,
     /// Field periods to simulate.
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, allow_negative_numbers = true, value_parser = count(1, 100_000))]
     pub cycles: usize,
     /// Write trajectory.csv, summary.json and a ParaView series of the body (body.pvd) here.
     #[arg(long)]
@@ -22,32 +22,16 @@ pub struct SimulateArgs {
     /// With --out and the full model: fluid velocity at the end of the run on the front (x–z),
     /// top (x–y) and side (y–z) planes through the centroid, N×N points over 2L × 2L
     /// (flow_front.vtp, flow_top.vtp, flow_side.vtp).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = count(2, 1000))]
     pub flow: Option<usize>,
 }
 
 pub fn run(args: &SimulateArgs) -> Result<()> {
-    if args.cycles == 0 || args.cycles > 100_000 {
-        bail!(crate::error::InputError::range(
-            "--cycles",
-            args.cycles as f64,
-            "integer in [1, 100000]"
+    if args.flow.is_some() && args.out.is_none() {
+        bail!(crate::error::InputError::invalid(
+            "--flow",
+            "needs --out DIR to write the planes to"
         ));
-    }
-    if let Some(n) = args.flow {
-        if !(2..=1000).contains(&n) {
-            bail!(crate::error::InputError::range(
-                "--flow",
-                n as f64,
-                "integer in [2, 1000]"
-            ));
-        }
-        if args.out.is_none() {
-            bail!(crate::error::InputError::invalid(
-                "--flow",
-                "needs --out DIR to write the planes to"
-            ));
-        }
     }
     let (design, model) = args.common.load()?;
     if args.flow.is_some() && model.name() != "full" {

@@ -1,11 +1,11 @@
 //! `magswim stability`: blpc per cycle after an initial tilt about x, y and z, a map per axis and
 //! a verdict with a stability margin.
-use super::{DesignArgs, design_label, finish, stage};
-use crate::error::{InputError, check_count};
+use super::{DesignArgs, count, design_label, finish, number, stage};
+use crate::error::InputError;
 use crate::numerics::parallel::all_threads;
 use crate::sim::Simulator;
 use crate::study::stability::{stability, write_files};
-use anyhow::{Result, bail};
+use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -20,10 +20,10 @@ pub struct StabilityArgs {
     #[arg(long, default_value = "xyz")]
     pub axes: String,
     /// Cycles per run.
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, allow_negative_numbers = true, value_parser = count(1, 1000))]
     pub cycles: usize,
     /// Relative deviation of the last cycle from the untilted blpc that still counts as settled.
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true, value_parser = number(0.0, 10.0, false))]
     pub tolerance: f64,
     /// Write stability.csv, summary.json and a map per axis (stability_<axis>.png/.svg) here.
     #[arg(long)]
@@ -82,10 +82,6 @@ pub(super) fn parse_axes(text: &str, field: &str) -> Result<Vec<char>, InputErro
 pub fn run(args: &StabilityArgs) -> Result<()> {
     let angles = parse_angles(&args.angles, "--angles")?;
     let axes = parse_axes(&args.axes, "--axes")?;
-    check_count("--cycles", args.cycles, 1, 1000)?;
-    if !(args.tolerance > 0.0 && args.tolerance <= 10.0) {
-        bail!(InputError::range("--tolerance", args.tolerance, "(0, 10]"));
-    }
     let (design, model) = args.common.load()?;
     let start = std::time::Instant::now();
     let st = stability(

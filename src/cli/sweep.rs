@@ -1,6 +1,6 @@
 //! `magswim sweep` and `magswim merge`: parametric sweeps, whole or sharded, and joining shards.
-use super::Model;
-use crate::error::{InputError, check_count};
+use super::{Model, count};
+use crate::error::InputError;
 use crate::sweep::merge::merge;
 use crate::sweep::plan::Plan;
 use crate::sweep::run::run_sweep;
@@ -25,7 +25,7 @@ pub struct SweepArgs {
     #[arg(long)]
     pub resume: bool,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = count(1, 1024))]
     pub threads: Option<usize>,
     /// Print one JSON object on stdout instead of a summary.
     #[arg(long)]
@@ -69,9 +69,6 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         Some(s) => parse_shard(s)?,
         None => (0, 1),
     };
-    if let Some(t) = args.threads {
-        check_count("--threads", t, 1, 1024)?;
-    }
     let plan = Plan::load(&args.plan, &[args.model.into()], &[])?;
     let out = args.out.clone().unwrap_or_else(|| {
         let stem = args

@@ -1,7 +1,7 @@
 //! `magswim verify`: rerun designs, or the best points of a sweep, on both models and report
 //! how far the surrogate can be trusted.
-use super::{finish, stage};
-use crate::error::{InputError, check_count};
+use super::{count, finish, stage};
+use crate::error::InputError;
 use crate::setup::Setup;
 use crate::study::verify::{BOTH_MODELS, sweep_cases, verify, write_files};
 use anyhow::{Context, Result, bail};
@@ -15,10 +15,10 @@ pub struct VerifyArgs {
     #[arg(required = true)]
     pub targets: Vec<PathBuf>,
     /// Points taken from each sweep directory: the K fastest that swam (steady or unsteady).
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, allow_negative_numbers = true, value_parser = count(1, 10_000))]
     pub top: usize,
     /// Cycles per run (sweeps: the plan's cycles).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, allow_negative_numbers = true, value_parser = count(1, 1000))]
     pub cycles: usize,
     /// Overrides for every design (path=value, surrogate.key=value, full.key=value).
     #[arg(long = "set", value_name = "PATH=VALUE")]
@@ -32,8 +32,6 @@ pub struct VerifyArgs {
 }
 
 pub fn run(args: &VerifyArgs) -> Result<()> {
-    check_count("--top", args.top, 1, 10_000)?;
-    check_count("--cycles", args.cycles, 1, 1000)?;
     let mut cases = Vec::new();
     let mut cycles = args.cycles;
     for t in &args.targets {

@@ -1,4 +1,5 @@
 //! The driving field protocol: a uniform, time-varying field B(t).
+use super::{direction, unit_vector};
 use crate::error::{InputError, check_range};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -44,21 +45,10 @@ pub struct FieldSpec {
     pub bias_mt: Option<[f64; 3]>,
 }
 
-fn direction(v: [f64; 3], field: &str) -> Result<Vector3<f64>, InputError> {
-    let v = Vector3::from(v);
-    if !v.iter().all(|c| c.is_finite()) || v.norm() < 1e-12 {
-        return Err(InputError::invalid(
-            field,
-            "must be a finite, non-zero 3-vector",
-        ));
-    }
-    Ok(v.normalize())
-}
-
 /// A unit vector perpendicular to `a` (the component of `hint` or of the least aligned basis
 /// vector orthogonal to `a`).
 fn perpendicular(a: &Vector3<f64>, hint: Option<Vector3<f64>>) -> Vector3<f64> {
-    let pick = hint.unwrap_or_else(|| {
+    let pick = hint.and_then(|h| unit_vector(h.into())).unwrap_or_else(|| {
         let mut e = Vector3::zeros();
         e[a.iamin()] = 1.0;
         e
@@ -70,12 +60,12 @@ impl FieldSpec {
     /// Checks the fields that the kind needs and their ranges.
     pub fn validate(&self) -> Result<(), InputError> {
         check_range("field.amplitude_mt", self.amplitude_mt, 0.0, 1e4, true)?;
-        check_range("field.frequency_hz", self.frequency_hz, 0.0, 1e6, false)?;
+        check_range("field.frequency_hz", self.frequency_hz, 1e-6, 1e6, true)?;
         let a = direction(self.axis, "field.axis")?;
-        if let Some(b) = self.bias_mt
-            && !b.iter().all(|c| c.is_finite())
-        {
-            return Err(InputError::invalid("field.bias_mt", "must be finite [mT]"));
+        if let Some(b) = self.bias_mt {
+            for (k, c) in b.iter().enumerate() {
+                check_range(&format!("field.bias_mt[{k}]"), *c, -1e4, 1e4, true)?;
+            }
         }
         match self.kind {
             FieldKind::Rotating => {
@@ -142,7 +132,7 @@ impl FieldSpec {
     pub fn value(&self, t: f64) -> Vector3<f64> {
         let b0 = self.amplitude_mt * 1e-3;
         let wt = 2.0 * std::f64::consts::PI * self.frequency_hz * t;
-        let a = Vector3::from(self.axis).normalize();
+        let a = unit_vector(self.axis).unwrap_or_default();
         let drive = match self.kind {
             FieldKind::Rotating => {
                 let u = perpendicular(&a, self.start_direction.map(Vector3::from));

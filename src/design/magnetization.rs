@@ -1,5 +1,5 @@
 //! Remanent magnetization profiles along the body, in the body (material) frame.
-use super::Outline;
+use super::{Outline, direction, unit_vector};
 use crate::error::{InputError, check_range};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -71,17 +71,6 @@ fn one() -> f64 {
     1.0
 }
 
-fn unit(v: [f64; 3], field: &str) -> Result<Vector3<f64>, InputError> {
-    let v = Vector3::from(v);
-    if !v.iter().all(|c| c.is_finite()) || v.norm() < 1e-12 {
-        return Err(InputError::invalid(
-            field,
-            "must be a finite, non-zero 3-vector in the body frame",
-        ));
-    }
-    Ok(v.normalize())
-}
-
 impl Segment {
     fn is_magnetized(&self) -> bool {
         self.direction.is_some() && self.magnitude_ka_per_m != Some(0.0)
@@ -105,7 +94,7 @@ impl Magnetization {
                     check_range(&f("length"), s.length, 0.0, 1.0, true)?;
                     total += s.length;
                     if let Some(d) = s.direction {
-                        unit(d, &f("direction"))?;
+                        direction(d, &f("direction"))?;
                     }
                     if let Some(m) = s.magnitude_ka_per_m {
                         check_range(&f("magnitude_ka_per_m"), m, 0.0, 1e4, true)?;
@@ -129,8 +118,8 @@ impl Magnetization {
                 }
             }
             Magnetization::Harmonic(h) => {
-                let a = unit(h.from, "magnetization.from")?;
-                let b = unit(h.to, "magnetization.to")?;
+                let a = direction(h.from, "magnetization.from")?;
+                let b = direction(h.to, "magnetization.to")?;
                 if (b - a * a.dot(&b)).norm() < 1e-6 {
                     return Err(InputError::invalid(
                         "magnetization.to",
@@ -217,11 +206,13 @@ impl Magnetization {
                         .iter_mut()
                         .filter(|s| s.is_magnetized() == magnetized)
                     {
+                        // Rounding of the rescaling may overshoot [0, 1] by an ulp.
                         s.length = if now > 0.0 {
                             s.length * target / now
                         } else {
                             target / count as f64
-                        };
+                        }
+                        .clamp(0.0, 1.0);
                     }
                 }
             }
@@ -249,7 +240,7 @@ impl Magnetization {
                         let carried = seg.parts.as_ref().is_none_or(|p| p.contains(&part));
                         return match seg.direction {
                             Some(d) if carried => {
-                                Vector3::from(d).normalize() * mag(seg.magnitude_ka_per_m)
+                                unit_vector(d).unwrap_or_default() * mag(seg.magnitude_ka_per_m)
                             }
                             _ => Vector3::zeros(),
                         };
@@ -262,8 +253,8 @@ impl Magnetization {
                 if s < h.start || s > h.start + h.length {
                     return Vector3::zeros();
                 }
-                let a = Vector3::from(h.from).normalize();
-                let b = Vector3::from(h.to);
+                let a = unit_vector(h.from).unwrap_or_default();
+                let b = unit_vector(h.to).unwrap_or_default();
                 let b = (b - a * a.dot(&b)).normalize();
                 let local = (s - h.start) / h.length;
                 let angle = 2.0 * std::f64::consts::PI * h.turns * local + h.phase_deg.to_radians();

@@ -12,7 +12,24 @@ pub use magnetization::{Harmonic, Magnetization, Part, Segment};
 pub use nondim::NonDim;
 
 use crate::error::{InputError, check_range};
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
+
+/// `v` over its length, the length computed without overflow or underflow (the components are
+/// scaled by the largest first); `None` for a zero or non-finite vector.
+pub fn unit_vector(v: [f64; 3]) -> Option<Vector3<f64>> {
+    let v = Vector3::from(v);
+    let largest = v.amax();
+    if !(largest.is_finite() && largest > 0.0) {
+        return None;
+    }
+    Some((v / largest).normalize())
+}
+
+/// [`unit_vector`] of a vector read from field `field`, or an error naming it.
+pub fn direction(v: [f64; 3], field: &str) -> Result<Vector3<f64>, InputError> {
+    unit_vector(v).ok_or_else(|| InputError::invalid(field, "must be a finite, non-zero 3-vector"))
+}
 
 /// A complete swimmer description, as read from a design file.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -46,6 +63,29 @@ pub struct SearchSpace {
     /// Largest field amplitude the coils give [mT].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub coil_max_mt: Option<f64>,
+}
+
+impl SearchSpace {
+    /// Checks the coil limit and every bound: a known parameter, finite, lower < upper.
+    pub fn validate(&self) -> Result<(), InputError> {
+        if let Some(c) = self.coil_max_mt {
+            check_range("optimize.coil_max_mt", c, 0.0, 1e4, false)?;
+        }
+        for (k, b) in self.vary.iter().enumerate() {
+            let field = format!("optimize.vary[{k}]");
+            crate::params::Parameter::parse(&b.name, &format!("{field}.name"))?;
+            if !(b.lower.is_finite() && b.upper.is_finite() && b.lower < b.upper) {
+                return Err(InputError::invalid(
+                    field,
+                    format!(
+                        "bounds {}:{} must be finite with lower < upper",
+                        b.lower, b.upper
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
 }
 
 /// One decision variable: a parameter name (as for `--vary` and sweep axes) and its bounds.
@@ -177,14 +217,14 @@ impl Design {
     /// Checks every field against its allowed range; the error names the field.
     pub fn validate(&self) -> Result<(), InputError> {
         let g = &self.geometry;
-        check_range("geometry.length_mm", g.length_mm, 0.0, 1e3, false)?;
-        check_range("geometry.width_mm", g.width_mm, 0.0, 1e3, false)?;
+        check_range("geometry.length_mm", g.length_mm, 1e-3, 1e3, true)?;
+        check_range("geometry.width_mm", g.width_mm, 1e-3, 1e3, true)?;
         check_range(
             "geometry.thickness_mm",
             g.thickness_mm,
-            0.0,
+            1e-4,
             g.width_mm.min(g.length_mm),
-            false,
+            true,
         )?;
         match (g.outline, &g.finger) {
             (Outline::Finger, None) => {
@@ -226,9 +266,9 @@ impl Design {
         check_range(
             "material.youngs_modulus_kpa",
             m.youngs_modulus_kpa,
-            0.0,
+            1e-3,
             1e9,
-            false,
+            true,
         )?;
         check_range("material.poisson_ratio", m.poisson_ratio, -1.0, 0.5, false)?;
         check_range(
@@ -241,12 +281,24 @@ impl Design {
         check_range(
             "fluid.viscosity_pa_s",
             self.fluid.viscosity_pa_s,
-            0.0,
+            1e-6,
             1e6,
-            false,
+            true,
         )?;
         self.magnetization.validate(g.outline)?;
         self.field.validate()?;
+        if let Some(space) = &self.optimize {
+            space.validate()?;
+        }
+        let nd = self.nondim();
+        for (name, v) in [("Mn", nd.mn), ("Fn", nd.fn_)] {
+            if !v.is_finite() {
+                return Err(InputError::invalid(
+                    "design",
+                    format!("{name} = {v} is not finite for these inputs"),
+                ));
+            }
+        }
         Ok(())
     }
 }

@@ -34,11 +34,15 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
 ///   files not written this time are kept.
 ///
 /// Dropping without a successful commit removes the staging directory and what it still holds.
+/// The staging directory is locked while this value lives; staging directories of `final_dir`
+/// that nobody holds (left by a run that was killed) are removed by the next `create`.
 #[derive(Debug)]
 pub struct OutputDir {
     final_dir: PathBuf,
     staging: PathBuf,
     committed: bool,
+    /// The lock on the staging directory (released when dropped, or when the process dies).
+    _lock: File,
 }
 
 impl OutputDir {
@@ -52,11 +56,19 @@ impl OutputDir {
         }
         let staging = hidden_sibling(final_dir, "staging")?;
         fs::create_dir_all(parent_dir(final_dir))?;
-        fs::create_dir(&staging)?;
+        remove_stale_staging(final_dir);
+        // Made and locked under a name the cleanup does not look at, then given its own: a
+        // staging directory is never seen unlocked while its run lives.
+        let unlocked = hidden_sibling(final_dir, "new")?;
+        fs::create_dir(&unlocked)?;
+        let lock = File::open(&unlocked)?;
+        lock.lock()?;
+        fs::rename(&unlocked, &staging)?;
         Ok(Self {
             final_dir: final_dir.to_path_buf(),
             staging,
             committed: false,
+            _lock: lock,
         })
     }
 
@@ -65,18 +77,21 @@ impl OutputDir {
         self.staging.join(name)
     }
 
+    /// Writes (or overwrites) the staged file `name` in the staged subdirectory `dir` (both
+    /// plain names), creating the subdirectory.
+    pub fn write_in(&self, dir: &str, name: &str, bytes: &[u8]) -> io::Result<()> {
+        plain(dir)?;
+        plain(name)?;
+        let sub = self.staging.join(dir);
+        if !sub.is_dir() {
+            fs::create_dir(&sub)?;
+        }
+        fill(File::create(sub.join(name))?, bytes)
+    }
+
     /// Writes (or overwrites) the staged file `name`, which must be a plain file name.
     pub fn write(&self, name: &str, bytes: &[u8]) -> io::Result<()> {
-        let mut components = Path::new(name).components();
-        if !matches!(
-            (components.next(), components.next()),
-            (Some(Component::Normal(_)), None)
-        ) {
-            return Err(io::Error::new(
-                io::ErrorKind::InvalidInput,
-                format!("{name:?} is not a plain file name"),
-            ));
-        }
+        plain(name)?;
         fill(File::create(self.path(name))?, bytes)
     }
 
@@ -85,12 +100,7 @@ impl OutputDir {
     pub fn commit(mut self) -> io::Result<PathBuf> {
         sync_dir(&self.staging)?;
         if self.final_dir.exists() {
-            for entry in fs::read_dir(&self.staging)? {
-                let name = entry?.file_name();
-                fs::rename(self.staging.join(&name), self.final_dir.join(&name))?;
-            }
-            sync_dir(&self.final_dir)?;
-            fs::remove_dir(&self.staging)?;
+            merge_into(&self.staging, &self.final_dir)?;
         } else {
             fs::rename(&self.staging, &self.final_dir)?;
         }
@@ -106,6 +116,58 @@ impl Drop for OutputDir {
             // Best effort: nothing useful can be done with an error during drop.
             let _ = fs::remove_dir_all(&self.staging);
         }
+    }
+}
+
+/// Removes the staging directories of `final_dir` that no live process holds (best effort).
+fn remove_stale_staging(final_dir: &Path) {
+    let Some(name) = final_dir.file_name() else {
+        return;
+    };
+    let prefix = format!(".{}.staging.", name.to_string_lossy());
+    let Ok(entries) = fs::read_dir(parent_dir(final_dir)) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let path = entry.path();
+        let stale = entry.file_name().to_string_lossy().starts_with(&prefix)
+            && entry.file_type().is_ok_and(|t| t.is_dir())
+            && File::open(&path).is_ok_and(|f| f.try_lock().is_ok());
+        if stale {
+            let _ = fs::remove_dir_all(&path);
+        }
+    }
+}
+
+/// Moves every entry of `from` into the existing directory `to`, each file atomically replacing
+/// one of the same name, subdirectories merged the same way; then removes `from`.
+fn merge_into(from: &Path, to: &Path) -> io::Result<()> {
+    for entry in fs::read_dir(from)? {
+        let entry = entry?;
+        let (src, dst) = (entry.path(), to.join(entry.file_name()));
+        if entry.file_type()?.is_dir() && dst.is_dir() {
+            merge_into(&src, &dst)?;
+        } else {
+            fs::rename(&src, &dst)?;
+        }
+    }
+    sync_dir(to)?;
+    fs::remove_dir(from)
+}
+
+/// Checks that `name` is a plain file name (no separator, not `.` or `..`).
+fn plain(name: &str) -> io::Result<()> {
+    let mut components = Path::new(name).components();
+    if matches!(
+        (components.next(), components.next()),
+        (Some(Component::Normal(_)), None)
+    ) {
+        Ok(())
+    } else {
+        Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("{name:?} is not a plain file name"),
+        ))
     }
 }
 

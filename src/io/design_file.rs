@@ -6,13 +6,14 @@ use crate::error::InputError;
 use std::path::{Path, PathBuf};
 use toml::{Table, Value};
 
-/// Directories searched for a models/ file: next to the design (`../models`, `models`), the
-/// working directory's `models`, and `$MAGSWIM_MODELS`.
+/// Directories searched for a models/ file: next to the design (`models`, then `../models`),
+/// the working directory's `models`, and `$MAGSWIM_MODELS`. An exported design finds the
+/// settings exported beside it first.
 pub fn model_dirs(near: Option<&Path>) -> Vec<PathBuf> {
     let mut dirs = Vec::new();
     if let Some(dir) = near.and_then(Path::parent) {
-        dirs.push(dir.join("../models"));
         dirs.push(dir.join("models"));
+        dirs.push(dir.join("../models"));
     }
     dirs.push(PathBuf::from("models"));
     if let Ok(env) = std::env::var("MAGSWIM_MODELS") {
@@ -50,12 +51,18 @@ pub fn read_table(path: &Path) -> Result<Table, InputError> {
 }
 
 /// Replaces a `preset = "name"` table by models/<dir>/<name>.toml merged under its own keys.
-fn resolve_preset(table: &mut Table, key: &str, dir: &str, near: &Path) -> Result<(), InputError> {
+/// Returns the preset file read, if any.
+fn resolve_preset(
+    table: &mut Table,
+    key: &str,
+    dir: &str,
+    near: &Path,
+) -> Result<Option<PathBuf>, InputError> {
     let Some(Value::Table(own)) = table.get(key) else {
-        return Ok(());
+        return Ok(None);
     };
     let Some(name) = own.get("preset") else {
-        return Ok(());
+        return Ok(None);
     };
     let name = name.as_str().ok_or_else(|| {
         InputError::invalid(
@@ -63,13 +70,13 @@ fn resolve_preset(table: &mut Table, key: &str, dir: &str, near: &Path) -> Resul
             "must be a string naming a file in models/",
         )
     })?;
-    let (_, mut merged) = read_model(&format!("{dir}/{name}.toml"), Some(near))?;
+    let (path, mut merged) = read_model(&format!("{dir}/{name}.toml"), Some(near))?;
     for (k, v) in own.clone() {
         merged.insert(k, v);
     }
     merged.remove("name");
     table.insert(key.to_string(), Value::Table(merged));
-    Ok(())
+    Ok(Some(path))
 }
 
 /// Parses the right-hand side of `--set`: a TOML value, or else a bare string.
@@ -182,33 +189,47 @@ pub fn with_number<T: serde::Serialize + serde::de::DeserializeOwned>(
 }
 
 /// Loads model settings from models/`file` with `key=value` overrides (already stripped of the
-/// model prefix); errors name `prefix.key`.
+/// model prefix), and the path it read; errors name `prefix.key`.
 pub fn load_settings<T: serde::de::DeserializeOwned>(
     file: &str,
     prefix: &str,
     near: Option<&Path>,
     sets: &[String],
-) -> Result<T, InputError> {
+) -> Result<(T, PathBuf), InputError> {
     let (path, mut table) = read_model(file, near)?;
     table.remove("source");
     for s in sets {
         apply_set(&mut table, s)?;
     }
-    serde_path_to_error::deserialize(Value::Table(table)).map_err(|e| InputError::Parse {
-        path: format!("{}: {prefix}.{}", path.display(), e.path()),
-        message: e.into_inner().to_string(),
-    })
+    let t =
+        serde_path_to_error::deserialize(Value::Table(table)).map_err(|e| InputError::Parse {
+            path: format!("{}: {prefix}.{}", path.display(), e.path()),
+            message: e.into_inner().to_string(),
+        })?;
+    Ok((t, path))
 }
 
 /// Loads a design: presets, then `--set` overrides, then deserialization and validation.
 pub fn load_design(path: &Path, sets: &[String]) -> Result<Design, InputError> {
+    load_design_sources(path, sets).map(|(d, _)| d)
+}
+
+/// [`load_design`], and the files it read (the design and its presets).
+pub fn load_design_sources(
+    path: &Path,
+    sets: &[String],
+) -> Result<(Design, Vec<PathBuf>), InputError> {
     let mut table = read_table(path)?;
-    resolve_preset(&mut table, "material", "materials", path)?;
-    resolve_preset(&mut table, "fluid", "fluids", path)?;
+    let mut sources = vec![path.to_path_buf()];
+    sources.extend(resolve_preset(&mut table, "material", "materials", path)?);
+    sources.extend(resolve_preset(&mut table, "fluid", "fluids", path)?);
     for s in sets {
         apply_set(&mut table, s)?;
     }
-    design_from_table(table, &path.display().to_string())
+    Ok((
+        design_from_table(table, &path.display().to_string())?,
+        sources,
+    ))
 }
 
 /// Deserializes and validates a design table; errors name the field path.

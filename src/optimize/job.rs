@@ -11,6 +11,7 @@ use super::solver::{Objective, OptState, Settings, TrustRegion};
 use crate::error::InputError;
 use crate::export::write_spec;
 use crate::io::atomic::write_atomic;
+use crate::io::lock::DirLock;
 use crate::model::ModelKind;
 use crate::numerics::parallel::all_threads;
 use crate::plot::write_parity;
@@ -82,7 +83,9 @@ pub fn run(args: &Request) -> Result<Job> {
         "set": args.set,
         "starts": args.starts,
         "searches": args.searches,
+        "inputs": problem.base.inputs(),
     });
+    let _lock = DirLock::acquire(&out, "--out")?;
     let problem_file = out.join("problem.json");
     if out.join("checkpoint.bin").exists() {
         if !args.resume {
@@ -96,6 +99,27 @@ pub fn run(args: &Request) -> Result<Job> {
         }
         let before: Value = serde_json::from_slice(&std::fs::read(&problem_file)?)
             .with_context(|| format!("reading {}", problem_file.display()))?;
+        if before["inputs"] != described["inputs"] {
+            let changed: Vec<&str> = described["inputs"]
+                .as_object()
+                .into_iter()
+                .flatten()
+                .filter(|(p, h)| before["inputs"].get(p.as_str()) != Some(h))
+                .map(|(p, _)| p.as_str())
+                .collect();
+            bail!(InputError::invalid(
+                "--resume",
+                format!(
+                    "{}: inputs changed since the search started: {}; search into a new directory",
+                    out.display(),
+                    if changed.is_empty() {
+                        "the set of input files".to_string()
+                    } else {
+                        changed.join(", ")
+                    }
+                )
+            ));
+        }
         if before != described {
             bail!(InputError::invalid(
                 "--resume",
@@ -106,7 +130,6 @@ pub fn run(args: &Request) -> Result<Job> {
             ));
         }
     }
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     write_atomic(
         &problem_file,
         serde_json::to_string_pretty(&described)?.as_bytes(),

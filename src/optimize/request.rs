@@ -2,6 +2,7 @@
 use super::problem::{StabilitySpec, SwimmerProblem};
 use crate::design::{Bound, Design};
 use crate::error::{InputError, check_count};
+use crate::io::csv::{column, read_rows};
 use crate::model::ModelKind;
 use crate::params::Parameter;
 use crate::setup::Setup;
@@ -15,6 +16,13 @@ pub const DEFAULT_DESIGN: &str = "designs/carangiform.toml";
 /// Largest field when neither the request nor the design file says: 20 mT, the field of the
 /// paper's L0/L study (SPEC: maps over L0/L × Fn at a field of 20 mT).
 pub const DEFAULT_COIL_MAX_MT: f64 = 20.0;
+
+/// Allowed ranges of the integer options (inclusive).
+pub const BUDGET: (usize, usize) = (1, 100_000);
+pub const TOP: (usize, usize) = (1, 100);
+pub const CYCLES: (usize, usize) = (2, 1000);
+pub const STARTS: (usize, usize) = (0, 10_000);
+pub const SEARCHES: (usize, usize) = (1, 100);
 
 /// The options of one search (the flags of `magswim optimize`).
 #[derive(Debug, Clone)]
@@ -75,11 +83,15 @@ impl Request {
     /// Checks every option and builds the problem: the swimmer problem, the coil limit and the
     /// base design.
     pub fn problem(&self) -> anyhow::Result<(SwimmerProblem, f64, Design)> {
-        check_count("--budget", self.budget, 1, 100_000)?;
-        check_count("--top", self.top, 1, 100)?;
-        check_count("--cycles", self.cycles, 2, 1000)?;
-        check_count("--starts", self.starts, 0, 10_000)?;
-        check_count("--searches", self.searches, 1, 100)?;
+        for (field, v, (lo, hi)) in [
+            ("--budget", self.budget, BUDGET),
+            ("--top", self.top, TOP),
+            ("--cycles", self.cycles, CYCLES),
+            ("--starts", self.starts, STARTS),
+            ("--searches", self.searches, SEARCHES),
+        ] {
+            check_count(field, v, lo, hi)?;
+        }
         if !(self.stability_tolerance > 0.0 && self.stability_tolerance <= 10.0) {
             return Err(InputError::range(
                 "--stability-tolerance",
@@ -93,13 +105,8 @@ impl Request {
         {
             return Err(InputError::range("--bidirectional", b, "(0, 2]").into());
         }
-        let mut kinds = vec![self.model];
-        if self.verify && self.model != ModelKind::Full {
-            kinds.push(ModelKind::Full);
-        }
-        if self.model != ModelKind::Surrogate {
-            kinds.push(ModelKind::Surrogate);
-        }
+        // Both models: the winner's export carries both models' settings.
+        let kinds = [ModelKind::Surrogate, ModelKind::Full];
         let fn_: Vec<(Parameter, f64)> = self.fn_.map(|f| (Parameter::Fn, f)).into_iter().collect();
         let base = Setup::load(&self.design, &self.set, &kinds)
             .map_err(|e| {
@@ -170,6 +177,9 @@ impl Request {
             angles_deg: angles,
             tolerance: self.stability_tolerance,
         });
+        if let Some(dir) = &self.baseline {
+            check_baseline(dir, &vars)?;
+        }
         let least = self.starts + 1 + 2 * vars.len() + 1;
         if self.budget < least {
             return Err(InputError::range(
@@ -210,4 +220,24 @@ impl Request {
         }
         Ok((p, coil, design))
     }
+}
+
+/// A baseline must be a finished sweep over the same variables: results.csv with a column for
+/// each variable (set_<name>), blpc and status.
+fn check_baseline(dir: &std::path::Path, vars: &[Bound]) -> Result<(), InputError> {
+    let results = dir.join("results.csv");
+    let (header, _) = read_rows(&results, false).map_err(|e| {
+        InputError::invalid(
+            "--baseline",
+            format!("{} is not a finished sweep directory: {e:#}", dir.display()),
+        )
+    })?;
+    for name in vars
+        .iter()
+        .map(|v| format!("set_{}", v.name))
+        .chain(["blpc".into(), "status".into()])
+    {
+        column(&header, &name, "--baseline")?;
+    }
+    Ok(())
 }

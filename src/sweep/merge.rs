@@ -26,20 +26,28 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport> {
     let mut duplicates = Vec::new();
     for dir in dirs {
         let m = Manifest::read(dir)?;
+        // Shards may run on machines with other paths: their inputs must have the same contents.
+        let contents = |m: &Manifest| {
+            let mut v: Vec<String> = m.inputs.values().cloned().collect();
+            v.sort();
+            v
+        };
         if let Some(f) = &first {
             if (
                 f.plan_fingerprint.as_str(),
                 f.model.as_str(),
                 f.total_points,
                 &f.columns,
+                contents(f),
             ) != (
                 m.plan_fingerprint.as_str(),
                 m.model.as_str(),
                 m.total_points,
                 &m.columns,
+                contents(&m),
             ) {
                 bail!(
-                    "{}: a different sweep from {} (plan, model or columns)",
+                    "{}: a different sweep from {} (plan, model, columns or inputs)",
                     dir.display(),
                     dirs[0].display()
                 );

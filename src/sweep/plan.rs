@@ -49,11 +49,31 @@ pub struct PlanFile {
     #[serde(default)]
     pub sets: Vec<String>,
     pub axes: Vec<Axis>,
+    /// Most points the plan may have (default [`DEFAULT_MAX_POINTS`], at most
+    /// [`LARGEST_MAX_POINTS`]).
+    #[serde(default = "default_max_points")]
+    pub max_points: usize,
 }
 
 fn default_cycles() -> usize {
     5
 }
+
+/// Most points of a plan unless it says otherwise: ten million (about a day of surrogate runs
+/// on two cores).
+pub const DEFAULT_MAX_POINTS: usize = 10_000_000;
+
+/// The largest `max_points` a plan may set.
+pub const LARGEST_MAX_POINTS: usize = 1_000_000_000;
+
+fn default_max_points() -> usize {
+    DEFAULT_MAX_POINTS
+}
+
+/// Plans up to this size have every point checked on load; larger ones have every value of
+/// every axis (the others at their first value) and every corner of the grid checked, and a
+/// point that still fails to load is reported as an `error` row.
+const CHECK_EVERY_POINT: usize = 100_000;
 
 /// A validated plan: the design and models loaded (with the plan's overrides), every axis
 /// expanded to its values.
@@ -89,6 +109,7 @@ impl Plan {
             message: e.to_string(),
         })?;
         check_count("cycles", file.cycles, 1, 100_000)?;
+        check_count("max_points", file.max_points, 1, LARGEST_MAX_POINTS)?;
         if file.axes.is_empty() {
             return Err(InputError::invalid(
                 "axes",
@@ -117,6 +138,7 @@ impl Plan {
                             "needs finite from, to and steps >= 1 (steps = 1 gives `from` only)",
                         ));
                     }
+                    check_count(&format!("{field}.range.steps"), r.steps, 1, file.max_points)?;
                     (0..r.steps)
                         .map(|i| {
                             if r.steps == 1 {
@@ -146,6 +168,21 @@ impl Plan {
             }
             axes.push((parameter, values));
         }
+        let points = axes
+            .iter()
+            .try_fold(1usize, |n, (_, v)| n.checked_mul(v.len()))
+            .filter(|&n| n <= file.max_points);
+        if points.is_none() {
+            let sizes: Vec<String> = axes.iter().map(|(_, v)| v.len().to_string()).collect();
+            return Err(InputError::invalid(
+                "axes",
+                format!(
+                    "{} points is more than max_points = {} (raise it in the plan, up to {LARGEST_MAX_POINTS})",
+                    sizes.join(" × "),
+                    file.max_points
+                ),
+            ));
+        }
         let has = |p: Parameter| axes.iter().any(|(q, _)| *q == p);
         if has(Parameter::Mn) && has(Parameter::FieldMt) {
             return Err(InputError::invalid(
@@ -166,7 +203,7 @@ impl Plan {
             text,
             path: std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf()),
         };
-        for id in 0..plan.len() {
+        for id in plan.points_to_check() {
             let at = plan.setup_at(id);
             for &k in kinds {
                 at.resolve(k).map_err(|e| {
@@ -178,6 +215,37 @@ impl Plan {
             }
         }
         Ok(plan)
+    }
+
+    /// The points checked on load: all of them for a plan of at most [`CHECK_EVERY_POINT`]
+    /// points; else every value of every axis with the others at their first value, and every
+    /// corner of the grid (up to 2^16 of them).
+    fn points_to_check(&self) -> Vec<usize> {
+        if self.len() <= CHECK_EVERY_POINT {
+            return (0..self.len()).collect();
+        }
+        let sizes: Vec<usize> = self.axes.iter().map(|(_, v)| v.len()).collect();
+        let id = |index: &[usize]| index.iter().zip(&sizes).fold(0, |acc, (i, n)| acc * n + i);
+        let mut ids = Vec::new();
+        for (k, &n) in sizes.iter().enumerate() {
+            for i in 0..n {
+                let mut index = vec![0; sizes.len()];
+                index[k] = i;
+                ids.push(id(&index));
+            }
+        }
+        let corners = 1usize << sizes.len().min(16);
+        for c in 0..corners {
+            let index: Vec<usize> = sizes
+                .iter()
+                .enumerate()
+                .map(|(k, &n)| if k < 16 && c >> k & 1 == 1 { n - 1 } else { 0 })
+                .collect();
+            ids.push(id(&index));
+        }
+        ids.sort_unstable();
+        ids.dedup();
+        ids
     }
 
     /// Number of points.

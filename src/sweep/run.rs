@@ -5,8 +5,11 @@
 //! completion order) and, once every point of the shard is done, `results.csv` (the same rows
 //! sorted by point, written atomically). `--resume` re-reads rows.csv, drops a torn last line left
 //! by a kill, and runs only the points it lacks.
+use crate::error::InputError;
 use crate::io::atomic::write_atomic;
 use crate::io::csv::{cell, point_of, read_rows, write_sorted};
+use crate::io::fingerprint;
+use crate::io::lock::DirLock;
 use crate::model::ModelKind;
 use crate::numerics::parallel::Par;
 use crate::sim::report::RESULT_FIELDS;
@@ -17,7 +20,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::fs::OpenOptions;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -37,6 +40,21 @@ pub struct Manifest {
     /// of the identity of the sweep).
     #[serde(default)]
     pub plan_path: String,
+    /// Fingerprint of every file that determines a row (design, presets, model settings) by
+    /// path, when the sweep started.
+    #[serde(default)]
+    pub inputs: BTreeMap<String, String>,
+}
+
+/// The inputs of `old` that `new` does not have with the same content, and those it adds.
+fn changed_inputs(old: &BTreeMap<String, String>, new: &BTreeMap<String, String>) -> Vec<String> {
+    let mut changed: Vec<String> = old
+        .iter()
+        .filter(|(p, h)| new.get(*p) != Some(h))
+        .map(|(p, _)| p.clone())
+        .collect();
+    changed.extend(new.keys().filter(|p| !old.contains_key(*p)).cloned());
+    changed
 }
 
 impl Manifest {
@@ -51,16 +69,6 @@ impl Manifest {
         })?;
         serde_json::from_slice(&bytes).with_context(|| format!("reading {}", path.display()))
     }
-}
-
-/// 64-bit FNV-1a of `text`, as hex (stable across Rust versions, unlike `DefaultHasher`).
-pub fn fingerprint(text: &str) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("{h:016x}")
 }
 
 /// Column names: the point number, the swept inputs (`set_<axis>`), then [`RESULT_FIELDS`].
@@ -91,8 +99,9 @@ pub fn run_sweep(
     resume: bool,
 ) -> Result<SweepReport> {
     let start = std::time::Instant::now();
+    let _lock = DirLock::acquire(out, "--out")?;
     let manifest = Manifest {
-        plan_fingerprint: fingerprint(&plan.text),
+        plan_fingerprint: fingerprint(plan.text.as_bytes()),
         model: model.name().into(),
         shard: k,
         shards: n,
@@ -100,12 +109,13 @@ pub fn run_sweep(
         shard_points: plan.shard(k, n).len(),
         columns: columns(plan),
         plan_path: plan.path.display().to_string(),
+        inputs: plan.setup.inputs(),
     };
     let rows_path = out.join("rows.csv");
     let mut done = BTreeSet::new();
     if out.join("manifest.json").is_file() {
         if !resume {
-            bail!(crate::error::InputError::invalid(
+            bail!(InputError::invalid(
                 "--out",
                 format!(
                     "{} already holds a sweep: pass --resume to continue it, or choose another directory",
@@ -114,12 +124,30 @@ pub fn run_sweep(
             ));
         }
         let old = Manifest::read(out)?;
+        if old.plan_fingerprint != manifest.plan_fingerprint {
+            bail!(InputError::invalid(
+                "--resume",
+                format!("{}: the plan file changed since the sweep started", out.display())
+            ));
+        }
+        let changed = changed_inputs(&old.inputs, &manifest.inputs);
+        if !changed.is_empty() {
+            bail!(InputError::invalid(
+                "--resume",
+                format!(
+                    "{}: inputs changed since the sweep started: {}; rerun into a new directory",
+                    out.display(),
+                    changed.join(", ")
+                )
+            ));
+        }
         if (Manifest {
             plan_path: manifest.plan_path.clone(),
+            inputs: manifest.inputs.clone(),
             ..old
         }) != manifest
         {
-            bail!(crate::error::InputError::invalid(
+            bail!(InputError::invalid(
                 "--resume",
                 format!(
                     "{} holds a different sweep (plan, model, shard or columns differ)",
@@ -138,7 +166,9 @@ pub fn run_sweep(
             done.insert(point_of(r)?);
         }
     } else {
-        std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+        std::fs::create_dir_all(out).map_err(|e| {
+            InputError::invalid("--out", format!("cannot create {}: {e}", out.display()))
+        })?;
         let mut w = csv::Writer::from_writer(Vec::new());
         w.write_record(&manifest.columns)?;
         write_atomic(&rows_path, &w.into_inner()?)?;
@@ -172,7 +202,13 @@ pub fn run_sweep(
     })?;
     bar.finish_and_clear();
     drop(writer);
-    let (header, mut rows) = read_rows(&rows_path, false)?;
+    let (header, rows) = read_rows(&rows_path, false)?;
+    // One row a point (the first), whatever an earlier fault appended twice.
+    let mut seen = BTreeSet::new();
+    let mut rows: Vec<csv::StringRecord> = rows
+        .into_iter()
+        .filter(|r| point_of(r).is_ok_and(|p| seen.insert(p)))
+        .collect();
     let complete = rows.len() == manifest.shard_points;
     if complete {
         write_sorted(&out.join("results.csv"), &header, &mut rows)?;
@@ -187,26 +223,32 @@ pub fn run_sweep(
     })
 }
 
-/// Runs one point and formats its row. A model that fails to set up gives a row with status
-/// "error" and the reason, so the sweep goes on.
+/// Runs one point and formats its row. A point whose design or model does not load (only
+/// possible in plans too large to check every point) or whose model fails to set up gives a row
+/// with status "error" and the reason, so the sweep goes on.
 fn run_point(plan: &Plan, id: usize, model: ModelKind) -> Result<Vec<String>> {
-    let (design, sim) = plan.setup_at(id).resolve(model)?;
+    let error = |name: &str, e: &dyn std::fmt::Display| {
+        serde_json::json!({
+            "design": plan.setup.label(),
+            "name": name,
+            "model": model.name(),
+            "status": "error",
+            "status_detail": e.to_string(),
+            "cycles": plan.cycles,
+        })
+    };
     // Points run in parallel, each one sequentially.
     let run = RunOptions {
         cycles: plan.cycles,
         par: Par::Seq,
         ..Default::default()
     };
-    let summary = match sim.simulate(&design, &run) {
-        Ok(out) => run_summary(&plan.setup.label(), &design, sim.name(), &out, plan.cycles),
-        Err(e) => serde_json::json!({
-            "design": plan.setup.label(),
-            "name": design.name,
-            "model": sim.name(),
-            "status": "error",
-            "status_detail": e.to_string(),
-            "cycles": plan.cycles,
-        }),
+    let summary = match plan.setup_at(id).resolve(model) {
+        Err(e) => error("", &e),
+        Ok((design, sim)) => match sim.simulate(&design, &run) {
+            Ok(out) => run_summary(&plan.setup.label(), &design, sim.name(), &out, plan.cycles),
+            Err(e) => error(&design.name, &e),
+        },
     };
     let mut row = vec![id.to_string()];
     row.extend(plan.values(id).iter().map(|v| v.to_string()));
