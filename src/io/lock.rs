@@ -74,7 +74,10 @@ mod tests {
         let dir = tmp.path().join("out");
         let first = DirLock::acquire(&dir, "--out").unwrap();
         let e = DirLock::acquire(&dir, "--out").unwrap_err().to_string();
-        assert!(e.starts_with("--out") && e.contains(&format!("pid {}", std::process::id())), "{e}");
+        assert!(
+            e.starts_with("--out") && e.contains(&format!("pid {}", std::process::id())),
+            "{e}"
+        );
         drop(first);
         DirLock::acquire(&dir, "--out").unwrap();
     }

@@ -127,7 +127,10 @@ pub fn run_sweep(
         if old.plan_fingerprint != manifest.plan_fingerprint {
             bail!(InputError::invalid(
                 "--resume",
-                format!("{}: the plan file changed since the sweep started", out.display())
+                format!(
+                    "{}: the plan file changed since the sweep started",
+                    out.display()
+                )
             ));
         }
         let changed = changed_inputs(&old.inputs, &manifest.inputs);
