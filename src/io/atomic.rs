@@ -286,6 +286,24 @@ mod tests {
         assert_eq!(fs::read(final_dir.join("b.txt")).unwrap(), b"beta");
     }
 
+    /// Creating an output directory removes a staging directory nobody holds (a killed run's)
+    /// and keeps one that a live run holds.
+    #[test]
+    fn stale_staging_is_removed_live_is_kept() {
+        let tmp = tempfile::tempdir().unwrap();
+        let final_dir = tmp.path().join("run");
+        let stale = tmp.path().join(".run.staging.999999.7");
+        fs::create_dir(&stale).unwrap();
+        fs::write(stale.join("half.csv"), b"x").unwrap();
+        let live = OutputDir::create(&final_dir).unwrap();
+        assert!(!stale.exists());
+        let second = OutputDir::create(&final_dir).unwrap();
+        assert_eq!(entries(tmp.path()).len(), 2, "both live stagings kept");
+        live.commit().unwrap();
+        drop(second);
+        assert_eq!(entries(tmp.path()), ["run"]);
+    }
+
     #[test]
     fn output_dir_dropped_without_commit_leaves_nothing() {
         let tmp = tempfile::tempdir().unwrap();
