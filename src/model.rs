@@ -57,6 +57,19 @@ fn read<T: serde::de::DeserializeOwned + Validate>(
     Ok(t)
 }
 
+/// models/`name`.toml with `sets` (prefix stripped) and models/regimes.toml as they are.
+fn read_with_regimes<T: serde::de::DeserializeOwned + Validate>(
+    name: &str,
+    near: Option<&Path>,
+    sets: &[String],
+    sources: &mut Vec<PathBuf>,
+) -> Result<(T, Thresholds), InputError> {
+    Ok((
+        read(&format!("{name}.toml"), name, near, sets, sources)?,
+        read("regimes.toml", "regimes", near, &[], sources)?,
+    ))
+}
+
 impl RodModel {
     /// Settings from models/surrogate.toml (searched near `near`) with `surrogate.*` overrides
     /// (prefix stripped), and the regime thresholds of models/regimes.toml.
@@ -69,10 +82,8 @@ impl RodModel {
         sets: &[String],
         sources: &mut Vec<PathBuf>,
     ) -> Result<Self, InputError> {
-        Ok(RodModel {
-            settings: read("surrogate.toml", "surrogate", near, sets, sources)?,
-            regimes: read("regimes.toml", "regimes", near, &[], sources)?,
-        })
+        let (settings, regimes) = read_with_regimes("surrogate", near, sets, sources)?;
+        Ok(RodModel { settings, regimes })
     }
 }
 
@@ -88,10 +99,8 @@ impl FullModel {
         sets: &[String],
         sources: &mut Vec<PathBuf>,
     ) -> Result<Self, InputError> {
-        Ok(FullModel {
-            settings: read("full.toml", "full", near, sets, sources)?,
-            regimes: read("regimes.toml", "regimes", near, &[], sources)?,
-        })
+        let (settings, regimes) = read_with_regimes("full", near, sets, sources)?;
+        Ok(FullModel { settings, regimes })
     }
 }
 

@@ -103,7 +103,8 @@ fn huge_plans_are_refused_at_once() {
 #[test]
 fn unphysical_numbers_are_refused() {
     let dir = tempfile::tempdir().unwrap();
-    let cases: Vec<(Box<dyn Fn(String) -> String>, Vec<&str>)> = vec![
+    type Edit = Box<dyn Fn(String) -> String>;
+    let cases: Vec<(Edit, Vec<&str>)> = vec![
         (
             Box::new(|t| t.replace("thickness_mm = 0.185", "thickness_mm = 1e-308")),
             vec!["geometry.thickness_mm", "[0.0001, "],

@@ -72,19 +72,27 @@ impl SearchSpace {
             check_range("optimize.coil_max_mt", c, 0.0, 1e4, false)?;
         }
         for (k, b) in self.vary.iter().enumerate() {
-            let field = format!("optimize.vary[{k}]");
-            crate::params::Parameter::parse(&b.name, &format!("{field}.name"))?;
-            if !(b.lower.is_finite() && b.upper.is_finite() && b.lower < b.upper) {
-                return Err(InputError::invalid(
-                    field,
-                    format!(
-                        "bounds {}:{} must be finite with lower < upper",
-                        b.lower, b.upper
-                    ),
-                ));
-            }
+            b.check(&format!("optimize.vary[{k}]"))?;
         }
         Ok(())
+    }
+}
+
+impl Bound {
+    /// Its parameter, once the name is known and the bounds finite with lower < upper; errors
+    /// name `field`.
+    pub fn check(&self, field: &str) -> Result<crate::params::Parameter, InputError> {
+        let parameter = crate::params::Parameter::parse(&self.name, field)?;
+        if !(self.lower.is_finite() && self.upper.is_finite() && self.lower < self.upper) {
+            return Err(InputError::invalid(
+                field,
+                format!(
+                    "bounds {}:{} must be finite with lower < upper",
+                    self.lower, self.upper
+                ),
+            ));
+        }
+        Ok(parameter)
     }
 }
 

@@ -137,17 +137,7 @@ impl Request {
         let mut parameters = Vec::new();
         for v in &vars {
             let field = format!("--vary {}", v.name);
-            parameters.push(Parameter::parse(&v.name, &field)?);
-            if !(v.lower.is_finite() && v.upper.is_finite() && v.lower < v.upper) {
-                return Err(InputError::invalid(
-                    field,
-                    format!(
-                        "bounds {}:{} must be finite with lower < upper",
-                        v.lower, v.upper
-                    ),
-                )
-                .into());
-            }
+            parameters.push(v.check(&field)?);
             if v.name == "mn" {
                 return Err(InputError::invalid(
                     field,
