@@ -15,15 +15,21 @@ use crate::error::{InputError, check_range};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-/// `v` over its length, the length computed without overflow or underflow (the components are
-/// scaled by the largest first); `None` for a zero or non-finite vector.
+/// `v` over its length, the length computed without overflow or underflow (for components
+/// whose squares would overflow or underflow, scaled by the largest first); `None` for a zero or
+/// non-finite vector.
 pub fn unit_vector(v: [f64; 3]) -> Option<Vector3<f64>> {
     let v = Vector3::from(v);
     let largest = v.amax();
     if !(largest.is_finite() && largest > 0.0) {
         return None;
     }
-    Some((v / largest).normalize())
+    let n = v.norm();
+    Some(if n.is_finite() && n > 1e-150 {
+        v / n
+    } else {
+        (v / largest).normalize()
+    })
 }
 
 /// [`unit_vector`] of a vector read from field `field`, or an error naming it.
