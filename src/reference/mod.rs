@@ -1,3 +1,4 @@
 //! Analytic and semi-analytic reference solutions used to verify the models.
 pub mod elastica;
+pub mod ellipsoid;
 pub mod oar;
