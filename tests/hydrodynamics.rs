@@ -1,11 +1,50 @@
-//! Rigid resistance of the full model (regularized Stokeslets on the shell mesh, ε = h/2)
-//! against the exact Oberbeck resistance of a thin circular disk of radius a (Kim & Karrila 1991):
-//! broadside 16μaU, edgewise 32μaU/3, rotation about a diameter 32μa³Ω/3.
+//! Rigid resistance of the full model against the exact resistance of thin disks: the film
+//! hydrodynamics (edge-enriched collocation, the default) on flat elliptic disks of three aspect
+//! ratios in all six modes (src/reference/ellipsoid.rs), and the nodal regularized Stokeslets
+//! (ε = h/2) on the circular disk (Oberbeck, Kim & Karrila 1991: broadside 16μaU, edgewise
+//! 32μaU/3, rotation about a diameter 32μa³Ω/3).
 mod common;
+use magswim::reference::ellipsoid::ellipsoid_resistance;
 use magswim::sim::Simulator;
 use magswim::stokes::Stokeslets;
 use nalgebra::Vector3;
 use std::f64::consts::PI;
+
+/// The six resistances of flat elliptic disks (b/a = 1, 0.5, 0.25) on the film hydrodynamics,
+/// relative to the exact ones: within 2 % at the default element size (measured: at most
+/// 0.34 %) and within 1 % at twice it (measured: at most 0.72 %); at half of it (b/a = 0.5)
+/// within 0.1 % (measured: at most 0.05 %).
+#[test]
+fn flat_ellipse_resistances_on_the_film_hydrodynamics() {
+    for ratio in [1.0, 0.5, 0.25] {
+        let d = common::design(
+            "designs/carangiform.toml",
+            &[
+                "geometry.outline=\"ellipse\"",
+                &format!("geometry.width_mm={}", 5.0 * ratio),
+            ],
+        );
+        let exact = ellipsoid_resistance([0.5 * d.length(), 0.5 * d.width(), 0.0], d.viscosity());
+        let errors = |size: f64| -> Vec<f64> {
+            let full = magswim::fsi::FullModel::load(
+                Some(&common::repo("designs/x.toml")),
+                &[format!("element_size_over_l={size}")],
+            )
+            .unwrap();
+            let r = full.resistance(&d).unwrap();
+            (0..6).map(|k| r[(k, k)] / exact[(k, k)] - 1.0).collect()
+        };
+        let (coarse, default) = (errors(0.092), errors(0.046));
+        for k in 0..6 {
+            assert!(default[k].abs() < 0.02, "b/a {ratio} mode {k}: {default:?}");
+            assert!(coarse[k].abs() < 0.01, "b/a {ratio} mode {k}: {coarse:?}");
+        }
+        if ratio == 0.5 {
+            let fine = errors(0.023);
+            assert!(fine.iter().all(|e| e.abs() < 1e-3), "{fine:?}");
+        }
+    }
+}
 
 #[test]
 fn disk_resistance_converges_to_oberbeck() {
@@ -17,7 +56,10 @@ fn disk_resistance_converges_to_oberbeck() {
     let errors = |size: f64| {
         let full = magswim::fsi::FullModel::load(
             Some(&common::repo("designs/x.toml")),
-            &[format!("element_size_over_l={size}")],
+            &[
+                format!("element_size_over_l={size}"),
+                "hydrodynamics=\"nodal\"".into(),
+            ],
         )
         .unwrap();
         let r = full.resistance(&d).unwrap();

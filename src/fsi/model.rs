@@ -1,7 +1,7 @@
 //! The full-order model as a [`Simulator`]: the shell's statics (deform), its rigid resistance
 //! and free swimming in Stokes flow ([`crate::fsi`]).
 use crate::design::Design;
-use crate::fsi::run::fluid_for;
+use crate::fsi::run::hydrodynamics_for;
 use crate::fsi::settings::FullSettings;
 use crate::numerics::parallel::all_threads;
 use crate::shell::assembly::ShellAssembly;
@@ -86,14 +86,19 @@ impl Simulator for FullModel {
         )
     }
 
-    /// Rigid resistance by regularized Stokeslets on the mesh nodes (the film's mid-surface),
-    /// with the blob and wall of the swimming runs (src/stokes).
+    /// Rigid resistance of the undeformed film with the hydrodynamics and wall of the swimming
+    /// runs (src/stokes), about the centroid of its nodes.
     fn resistance(&self, design: &Design) -> Result<Matrix6<f64>, SimError> {
         let mesh = self.mesh(design)?;
         let center = mesh.nodes.iter().sum::<Vector3<f64>>() / mesh.nodes.len() as f64;
-        fluid_for(&mesh, &mesh.nodes, design, &self.settings, all_threads())
-            .rigid_resistance(&mesh.nodes, &center)
-            .map_err(|e| SimError::Setup(e.to_string()))
+        let (fluid, film, _) =
+            hydrodynamics_for(&mesh, &mesh.nodes, design, &self.settings, all_threads())?;
+        match film {
+            Some(film) => Ok(film.rigid_resistance(&fluid, &mesh.nodes, &center)),
+            None => fluid
+                .rigid_resistance(&mesh.nodes, &center)
+                .map_err(|e| SimError::Setup(e.to_string())),
+        }
     }
 
     fn deform(&self, design: &Design, req: &DeformRequest) -> Result<DeformOutcome, SimError> {

@@ -3,6 +3,7 @@
 //! LU of J from an earlier configuration carried along by the body's rigid rotation since then.
 use crate::numerics::dense::{DenseLu, SingularPivot};
 use crate::shell::assembly::ShellAssembly;
+use crate::stokes::film::FilmQuadrature;
 use faer::dyn_stack::{MemStack, StackReq};
 use faer::linalg::matmul::matmul;
 use faer::linalg::temp_mat_scratch;
@@ -12,11 +13,13 @@ use faer::reborrow::ReborrowMut;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
-/// J = α I + M H with M the dense mobility and H the assembled Hessian.
+/// J = α I + M G⁻¹ H with M the dense mobility (for the film hydrodynamics the collocation
+/// matrix, G its weighted mass matrix; G = I for nodal Stokeslets) and H the assembled Hessian.
 pub struct Jacobian<'a> {
     pub alpha: f64,
     pub mobility: MatRef<'a, f64>,
     pub asm: &'a ShellAssembly,
+    pub film: Option<&'a FilmQuadrature>,
 }
 
 impl std::fmt::Debug for Jacobian<'_> {
@@ -57,7 +60,12 @@ impl LinOp<f64> for Jacobian<'_> {
                 .col_mut(c)
                 .try_as_col_major_mut()
                 .expect("contiguous column");
-            self.asm.hess_apply(v.as_slice(), dst.as_slice_mut());
+            let dst = dst.as_slice_mut();
+            self.asm.hess_apply(v.as_slice(), dst);
+            if let Some(film) = self.film {
+                film.solve_mass(dst)
+                    .expect("the weighted mass matrix is factored and positive definite");
+            }
         }
         matmul(
             out.rb_mut(),
@@ -90,6 +98,8 @@ impl LinOp<f64> for Jacobian<'_> {
 /// magnetic Hessian are what make it drift.
 pub struct Preconditioner {
     lu: DenseLu,
+    /// The nodal mobility M G⁻¹ of a film, formed at each refactorization.
+    nodal: Option<Mat<f64>>,
     /// α the factor was built with.
     pub alpha: f64,
     /// Configuration of the factor.
@@ -135,6 +145,7 @@ impl Preconditioner {
     pub fn new(nodes: usize, par: Par) -> Self {
         Preconditioner {
             lu: DenseLu::new(3 * nodes, par),
+            nodal: None,
             alpha: 0.0,
             x_ref: vec![Vector3::zeros(); nodes],
             rotation: Matrix3::identity(),
@@ -149,7 +160,24 @@ impl Preconditioner {
         x: &[Vector3<f64>],
     ) -> Result<(), SingularPivot> {
         self.ready = false;
-        jac.asm.dense_times_hess(jac.mobility, self.lu.lu.as_mut());
+        match jac.film {
+            Some(film) => {
+                let nodal = self
+                    .nodal
+                    .get_or_insert_with(|| Mat::zeros(jac.mobility.nrows(), jac.mobility.ncols()));
+                film.right_solve_mass(jac.mobility, nodal.as_mut())
+                    .map_err(|_| SingularPivot {
+                        index: 0,
+                        pivot: f64::NAN,
+                        largest: f64::NAN,
+                    })?;
+                jac.asm
+                    .dense_times_hess(nodal.as_ref(), None, self.lu.lu.as_mut());
+            }
+            None => jac
+                .asm
+                .dense_times_hess(jac.mobility, None, self.lu.lu.as_mut()),
+        }
         for i in 0..self.lu.lu.nrows() {
             self.lu.lu[(i, i)] += jac.alpha;
         }
@@ -275,9 +303,10 @@ mod tests {
             alpha,
             mobility: m.as_ref(),
             asm: &asm,
+            film: None,
         };
         let mut dense = Mat::zeros(n, n);
-        asm.dense_times_hess(m.as_ref(), dense.as_mut());
+        asm.dense_times_hess(m.as_ref(), None, dense.as_mut());
         for i in 0..n {
             dense[(i, i)] += alpha;
         }

@@ -2,7 +2,7 @@
 //! metrics, regimes, frames and flow planes every model reports (see [`crate::sim`]).
 use crate::design::Design;
 use crate::fsi::operator::best_fit_rotation;
-use crate::fsi::settings::FullSettings;
+use crate::fsi::settings::{FullSettings, Hydrodynamics};
 use crate::fsi::{FsiOptions, FsiStepper, StepFailure};
 use crate::numerics::parallel::{Par, kernel};
 use crate::shell::assembly::ShellAssembly;
@@ -11,13 +11,14 @@ use crate::shell::mesh::ShellMesh;
 use crate::sim::Surface;
 use crate::sim::driver::{self, Controls, SwimObserver, Swimmer, Work};
 use crate::sim::{Drive, FlowSample, RunOptions, SimError, SimOutcome, SimStatus};
+use crate::stokes::film::FilmQuadrature;
 use crate::stokes::{PointForces, Stokeslets};
 use nalgebra::{UnitQuaternion, Vector3};
 use rayon::prelude::*;
 use std::sync::Arc;
 
-/// The fluid of a run, its kernels run with `par`: blob ε = `blob_over_spacing`·h on the mesh spacing h, and the optional
-/// wall `wall_gap_over_l`·L below the film's lowest point.
+/// The nodal fluid of a run, its kernels run with `par`: blob ε = `blob_over_spacing`·h on the
+/// mesh spacing h, and the optional wall `wall_gap_over_l`·L below the film's lowest point.
 pub fn fluid_for(
     mesh: &ShellMesh,
     x: &[Vector3<f64>],
@@ -32,6 +33,32 @@ pub fn fluid_for(
         wall_z: s.wall_gap_over_l.map(|g| lowest - g * design.length()),
         par,
     }
+}
+
+/// The hydrodynamics of a run: the fluid whose kernel the mobility uses (for the `film`
+/// hydrodynamics a blob of a millionth of the mesh size, which only removes the 0/0 of a
+/// coincident point), the film quadrature if any, and the nodal fluid of the flow fields.
+pub fn hydrodynamics_for(
+    mesh: &ShellMesh,
+    x: &[Vector3<f64>],
+    design: &Design,
+    s: &FullSettings,
+    par: Par,
+) -> Result<(Stokeslets, Option<FilmQuadrature>, Stokeslets), SimError> {
+    let nodal = fluid_for(mesh, x, design, s, par);
+    nodal.check().map_err(|e| SimError::Setup(e.to_string()))?;
+    Ok(match s.hydrodynamics {
+        Hydrodynamics::Nodal => (nodal, None, nodal),
+        Hydrodynamics::Film => {
+            let film = FilmQuadrature::new(&mesh.nodes, &mesh.triangles)
+                .map_err(|e| SimError::Setup(format!("film quadrature: {e}")))?;
+            let fluid = Stokeslets {
+                eps: 1e-6 * film.mean_edge,
+                ..nodal
+            };
+            (fluid, Some(film), nodal)
+        }
+    })
 }
 
 /// Node weights (a third of each adjacent triangle's area, normalised): the material centroid
@@ -103,6 +130,8 @@ fn film(mesh: &ShellMesh, x: &[Vector3<f64>]) -> Surface {
 struct FullSwimmer<'a> {
     mesh: &'a ShellMesh,
     stepper: FsiStepper<'a>,
+    /// The nodal fluid the flow fields are drawn with.
+    flow_fluid: Stokeslets,
     /// Node weights of the material centroid.
     weights: Vec<f64>,
     thickness: f64,
@@ -123,7 +152,7 @@ impl FullSwimmer<'_> {
             field: Arc::new(PointForces {
                 forces: self.stepper.fluid_forces(&x, &drive.value(t)),
                 points: x,
-                fluid: *self.stepper.fluid(),
+                fluid: self.flow_fluid,
             }),
         }
     }
@@ -211,8 +240,7 @@ pub fn swim(
         .iter()
         .map(|p| c0 + run.initial_rotation * (p - c0))
         .collect();
-    let fluid = fluid_for(mesh, &x0, design, s, run.par);
-    fluid.check().map_err(|e| SimError::Setup(e.to_string()))?;
+    let (fluid, film, flow_fluid) = hydrodynamics_for(mesh, &x0, design, s, run.par)?;
     let opts = FsiOptions {
         newton_tol: s.swim_newton_tol,
         newton_max_iter: s.swim_newton_max_iter,
@@ -223,7 +251,8 @@ pub fn swim(
     };
     let mut swimmer = FullSwimmer {
         mesh,
-        stepper: FsiStepper::new(mesh, mat, asm, fluid, opts, x0),
+        stepper: FsiStepper::new(mesh, mat, asm, fluid, film, opts, x0),
+        flow_fluid,
         weights,
         thickness: design.thickness(),
         par: run.par,

@@ -21,7 +21,10 @@ validated_settings! {
         pub max_load_step: f64 => above(0.0, 1e3),
         /// Bending element.
         pub bending: Bending => any(),
-        /// Regularized-Stokeslet blob width over the mean nearest-neighbour node spacing.
+        /// How the fluid's mobility is discretized.
+        pub hydrodynamics: Hydrodynamics => any(),
+        /// Regularized-Stokeslet blob width over the mean nearest-neighbour node spacing: the
+        /// blob of the `nodal` hydrodynamics, and of the flow fields drawn from the nodal forces.
         pub blob_over_spacing: f64 => above(0.0, 10.0),
         /// Distance of a no-slip wall below the film's lowest reference point, over L; none if
         /// absent.
@@ -44,4 +47,16 @@ validated_settings! {
         /// Body frames per cycle written when output is requested.
         pub frames_per_cycle: usize => count(1, 10_000),
     }
+}
+
+/// Discretizations of the film's Stokes flow.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Hydrodynamics {
+    /// Edge-enriched collocation of the single layer on the mesh ([`crate::stokes::film`]):
+    /// the error does not depend on a blob (default).
+    Film,
+    /// Regularized Stokeslets on the nodes, blob `blob_over_spacing` × the node spacing (first
+    /// order in the mesh size; kept for comparison).
+    Nodal,
 }

@@ -18,6 +18,7 @@ use crate::shell::assembly::ShellAssembly;
 use crate::shell::element::ShellMaterial;
 use crate::shell::mesh::ShellMesh;
 use crate::stokes::Stokeslets;
+use crate::stokes::film::FilmQuadrature;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::matmul::matmul;
 use faer::matrix_free::bicgstab::{BicgParams, bicgstab, bicgstab_scratch};
@@ -66,6 +67,8 @@ pub struct FsiStepper<'a> {
     mat: ShellMaterial,
     asm: ShellAssembly,
     fluid: Stokeslets,
+    /// The film quadrature of the `film` hydrodynamics; nodal Stokeslets without it.
+    film: Option<FilmQuadrature>,
     opts: FsiOptions,
     /// Current node positions [m].
     pub x: Vec<Vector3<f64>>,
@@ -90,6 +93,7 @@ impl<'a> FsiStepper<'a> {
         mat: ShellMaterial,
         asm: ShellAssembly,
         fluid: Stokeslets,
+        film: Option<FilmQuadrature>,
         opts: FsiOptions,
         x0: Vec<Vector3<f64>>,
     ) -> Self {
@@ -99,6 +103,7 @@ impl<'a> FsiStepper<'a> {
             mat,
             asm,
             fluid,
+            film,
             opts,
             prev: x0.clone(),
             has_prev: false,
@@ -166,13 +171,26 @@ impl<'a> FsiStepper<'a> {
                 1.0 / dt
             }
         };
-        self.fluid.fill_mobility(&self.y, &mut self.mobility);
+        match &self.film {
+            Some(film) => film.fill_collocation(&self.fluid, &self.y, &mut self.mobility),
+            None => self.fluid.fill_mobility(&self.y, &mut self.mobility),
+        }
         let tol = self.opts.newton_tol * self.opts.length;
         let mut last = f64::INFINITY;
         for it in 0..self.opts.newton_max_iter {
             self.asm.assemble(self.mesh, &self.mat, &self.y, b);
-            // r = α (y − x̂) + M ∇U.
+            // r = α (y − x̂) + M G⁻¹ ∇U.
             to_column(&self.asm.grad, &mut self.col);
+            if let Some(film) = &self.film {
+                let col = self
+                    .col
+                    .as_mut()
+                    .col_mut(0)
+                    .try_as_col_major_mut()
+                    .expect("contiguous column");
+                film.solve_mass(col.as_slice_mut())
+                    .map_err(|e| StepFailure::LinearSolve(e.to_string()))?;
+            }
             matmul(
                 self.rhs.as_mut(),
                 Accum::Replace,
@@ -239,6 +257,7 @@ impl<'a> FsiStepper<'a> {
                 alpha,
                 mobility: self.mobility.as_ref(),
                 asm: &self.asm,
+                film: self.film.as_ref(),
             };
             let ident = IdentityPrecond {
                 dim: jac.mobility.nrows(),
@@ -298,6 +317,7 @@ impl<'a> FsiStepper<'a> {
             alpha,
             mobility: self.mobility.as_ref(),
             asm: &self.asm,
+            film: self.film.as_ref(),
         };
         self.pre
             .refactor(&jac, &self.y)
@@ -337,7 +357,7 @@ mod tests {
             par: crate::numerics::parallel::all_threads(),
         };
         let asm = ShellAssembly::new(&mesh).unwrap();
-        let mut st = FsiStepper::new(&mesh, mat, asm, fluid, opts, mesh.nodes.clone());
+        let mut st = FsiStepper::new(&mesh, mat, asm, fluid, None, opts, mesh.nodes.clone());
         let dt = d.period() / 40.0;
         for k in 1..=8 {
             let b = d.field.value(k as f64 * dt);

@@ -51,12 +51,36 @@ impl SparseLu {
     /// Solves A x = b in place (`rhs` holds b on entry, x on exit); `values[k]` belongs to
     /// `entries[k]` of [`SparseLu::new`].
     pub fn solve(&self, values: &[f64], rhs: &mut [f64]) -> Result<(), SolveError> {
+        self.factor(values)?.solve(rhs, 1)
+    }
+
+    /// The numeric factorization of the matrix with `values`, kept for repeated solves.
+    pub fn factor(&self, values: &[f64]) -> Result<SparseFactor, SolveError> {
         let mat = SparseColMat::new_from_argsort(self.symbolic.clone(), &self.argsort, values)
             .map_err(|e| SolveError::Factorization(format!("{e:?}")))?;
         let lu = Lu::try_new_with_symbolic(self.lu_symbolic.clone(), mat.as_ref())
             .map_err(|e| SolveError::Factorization(format!("{e:?}")))?;
-        let n = self.n;
-        lu.solve_in_place(MatMut::from_column_major_slice_mut(rhs, n, 1));
+        Ok(SparseFactor { n: self.n, lu })
+    }
+}
+
+/// A factored sparse matrix, for repeated solves.
+pub struct SparseFactor {
+    n: usize,
+    lu: Lu<usize, f64>,
+}
+
+impl std::fmt::Debug for SparseFactor {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "SparseFactor(n = {})", self.n)
+    }
+}
+
+impl SparseFactor {
+    /// Solves A X = B in place for `k` right-hand sides stored column by column in `rhs`.
+    pub fn solve(&self, rhs: &mut [f64], k: usize) -> Result<(), SolveError> {
+        self.lu
+            .solve_in_place(MatMut::from_column_major_slice_mut(rhs, self.n, k));
         if rhs.iter().all(|v| v.is_finite()) {
             Ok(())
         } else {

@@ -85,7 +85,13 @@ pub fn ellipsoid_resistance(a: [f64; 3], mu: f64) -> Matrix6<f64> {
         }
     });
     // a_k² α_k, which tends to 0 as a_k → 0.
-    let a2alpha = |k: usize| if a[k] > 0.0 { a[k] * a[k] * alpha[k] } else { 0.0 };
+    let a2alpha = |k: usize| {
+        if a[k] > 0.0 {
+            a[k] * a[k] * alpha[k]
+        } else {
+            0.0
+        }
+    };
     let mut r = Matrix6::zeros();
     for k in 0..3 {
         r[(k, k)] = 16.0 * PI * mu / (chi + a2alpha(k));

@@ -247,9 +247,14 @@ impl ShellAssembly {
         }
     }
 
-    /// out = A H for a dense 3N-column matrix A (column-major), one block column per task
-    /// ([`ShellAssembly::par`]).
-    pub fn dense_times_hess(&self, a: MatRef<'_, f64>, out: MatMut<'_, f64>) {
+    /// out = A D H for a dense 3N-column matrix A (column-major) and D = diag(`scale`) per node
+    /// (the identity when `None`), one block column per task ([`ShellAssembly::par`]).
+    pub fn dense_times_hess(
+        &self,
+        a: MatRef<'_, f64>,
+        scale: Option<&[f64]>,
+        out: MatMut<'_, f64>,
+    ) {
         let fill = |(mut block, column): (MatMut<'_, f64>, &Vec<(usize, usize)>)| {
             block.fill(0.0);
             for &(slot, i) in column {
@@ -262,7 +267,7 @@ impl ShellAssembly {
                         .expect("column");
                     let dst = dst.as_slice_mut();
                     for p in 0..3 {
-                        let c = h[(p, q)];
+                        let c = h[(p, q)] * scale.map_or(1.0, |d| d[i]);
                         if c != 0.0 {
                             let src = a.col(3 * i + p).try_as_col_major().expect("column");
                             for (d, s) in dst.iter_mut().zip(src.as_slice()) {

@@ -8,6 +8,7 @@
 //! numerical parameter that must follow the point spacing h, ε = c·h with c fixed, so that the
 //! error falls as the mesh is refined. ε = h/2, with h the mean nearest-neighbour distance, is
 //! the recommended rule (see [`stokeslet`] for the accuracy it gives).
+pub mod film;
 pub mod flow;
 pub mod stokeslet;
 pub mod wall;

@@ -1,0 +1,586 @@
+//! # Stokes flow of a thin film: edge-enriched collocation of the single layer
+//!
+//! The film is its triangulated mid-surface, of zero thickness. The force density it exerts on
+//! the fluid is
+//!
+//! ```text
+//! f(y) = s(y) Σ_k c_k φ_k(y),    s(y) = (ℓ / d(y))^{1/2},
+//! ```
+//!
+//! with φ_k the hat function of node k, d(y) the distance from y to the film's edge in the
+//! reference configuration and ℓ the mean edge length. The exact density on a flat plate is
+//! singular as d^{−1/2} at a sharp edge (every rigid motion of a flat disk has it: Kim & Karrila
+//! 1991 §3.3), which a piecewise-linear density cannot represent; carried by s, the coefficients
+//! c_k stay smooth. The velocity is collocated at the nodes,
+//!
+//! ```text
+//! u(x_i) = Σ_k M_ik c_k,    M_ik = ∫ S(x_i, y) s(y) φ_k(y) dA(y),
+//! ```
+//!
+//! S the Stokeslet of [`Stokeslets::block`] (a blob of a millionth of the mesh size only removes
+//! the 0/0 at a quadrature point on the target; the error is not tied to the mesh). A node
+//! exerts the force F_j = ∫ φ_j f dA = Σ_k G_jk c_k (G the s-weighted mass matrix, sparse), so
+//! the nodal mobility is M G⁻¹.
+//!
+//! Quadrature, in the reference configuration's barycentric coordinates (so it follows every
+//! affine deformation of a triangle):
+//! - a triangle with a vertex on the edge, and a triangle whose vertex is the target, use a
+//!   Duffy rule at that vertex, u = (1 − cos πξ)/2 and v = (1 − cos πη)/2 on an n × n Gauss
+//!   grid: it integrates the 1/r of the target and the d^{−1/2} of s on every edge and vertex of
+//!   the triangle to high order;
+//! - other triangles a 6-point rule of degree 4 (Dunavant 1985);
+//! - a triangle further than `near` mean edge lengths from the target contributes through one
+//!   point per vertex: its s-weighted hat moment at the moment's centroid, which is exact to
+//!   O((h/r)²) of that contribution.
+use super::Stokeslets;
+use crate::numerics::parallel::{self, Par};
+use crate::numerics::sparse::{SolveError, SparseFactor, SparseLu};
+use faer::linalg::solvers::Solve;
+use faer::{Mat, MatMut};
+use nalgebra::{Matrix3, Matrix6, Vector3};
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::f64::consts::PI;
+
+/// Gauss points of the Duffy rules on triangles touching the edge or the target.
+const GRADED: usize = 10;
+/// Triangles nearer to a target than this many mean edge lengths, or than [`NEAR_SIZE`] of the
+/// film's size √A, contribute through their own moments rather than their nodes'.
+const NEAR: f64 = 4.0;
+/// The reach as a fraction of the film's size: fixed as the mesh is refined, so that the far
+/// field's O((h/r)²) error falls as h².
+const NEAR_SIZE: f64 = 0.4;
+
+/// Triangles nearer to a target than this many mean edge lengths are integrated in full.
+const CLOSE: f64 = 2.0;
+
+/// How a triangle is integrated for one target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Zone {
+    /// In full.
+    Close,
+    /// Through its three moment points.
+    Mid,
+    /// Through each node's far point.
+    Far,
+}
+
+/// The parts of the collocation matrix at one configuration that every row shares.
+struct Configuration {
+    areas: Vec<f64>,
+    centroids: Vec<Vector3<f64>>,
+    /// Per triangle and vertex: the moment's point and weight ∫_t φ_k s dA.
+    moment_points: Vec<[(Vector3<f64>, f64); 3]>,
+    far_points: Vec<Vector3<f64>>,
+    far_weights: Vec<f64>,
+}
+
+/// A quadrature point: barycentric coordinates and weight per unit reference area, s included.
+#[derive(Debug, Clone, Copy)]
+struct QPoint {
+    bary: [f64; 3],
+    w: f64,
+}
+
+/// The quadrature of a film's single layer, built once for its reference mesh.
+#[derive(Debug)]
+pub struct FilmQuadrature {
+    triangles: Vec<[usize; 3]>,
+    /// Rule of each triangle.
+    rules: Vec<Vec<QPoint>>,
+    /// Rule of each triangle graded at each of its vertices (a target there).
+    apex: Vec<[Vec<QPoint>; 3]>,
+    /// Per triangle and vertex k: ∫_t φ_k s dA / A_t and the barycentric centroid of φ_k s.
+    moments: Vec<[(f64, [f64; 3]); 3]>,
+    /// The triangles of each node.
+    node_triangles: Vec<Vec<usize>>,
+    /// m_j = ∫ φ_j s dA over the reference film [m²].
+    pub node_weight: Vec<f64>,
+    /// The factored s-weighted mass matrix G (one component; the same for x, y, z).
+    mass: SparseFactor,
+    /// Mean edge length of the reference mesh [m].
+    pub mean_edge: f64,
+    /// Triangles whose centroid is within this distance of a target are integrated in full [m].
+    pub reach: f64,
+}
+
+/// The 6-point degree-4 rule on a triangle (Dunavant 1985), barycentric, weights summing to 1.
+fn dunavant4() -> Vec<QPoint> {
+    let (a, wa) = (0.445_948_490_915_965, 0.223_381_589_678_011);
+    let (b, wb) = (0.091_576_213_509_771, 0.109_951_743_655_322);
+    let mut out = Vec::new();
+    for (p, w) in [(a, wa), (b, wb)] {
+        let q = 1.0 - 2.0 * p;
+        for bary in [[q, p, p], [p, q, p], [p, p, q]] {
+            out.push(QPoint { bary, w });
+        }
+    }
+    out
+}
+
+/// The Duffy rule at local vertex `apex` with cosine grading in both directions: points y =
+/// v_a + u ((1 − v)(v_b − v_a) + v (v_c − v_a)), weights per unit area (summing to 1).
+fn graded_duffy(apex: usize, n: usize) -> Vec<QPoint> {
+    let gl = gauss_legendre(n);
+    let mapped: Vec<(f64, f64)> = gl
+        .iter()
+        .map(|&(x, w)| {
+            let t = 0.5 * (x + 1.0);
+            ((1.0 - (PI * t).cos()) / 2.0, 0.25 * PI * (PI * t).sin() * w)
+        })
+        .collect();
+    let (b, c) = ((apex + 1) % 3, (apex + 2) % 3);
+    let mut out = Vec::with_capacity(n * n);
+    for &(u, wu) in &mapped {
+        for &(v, wv) in &mapped {
+            let mut bary = [0.0; 3];
+            bary[apex] = 1.0 - u;
+            bary[b] = u * (1.0 - v);
+            bary[c] = u * v;
+            // dA = 2 A u du dv.
+            out.push(QPoint {
+                bary,
+                w: 2.0 * u * wu * wv,
+            });
+        }
+    }
+    out
+}
+
+/// Gauss–Legendre nodes and weights on [−1, 1] (Newton on the Legendre recurrence).
+fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
+    (0..n)
+        .map(|i| {
+            let mut x = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+            for _ in 0..100 {
+                let (mut p0, mut p1) = (1.0, x);
+                for k in 2..=n {
+                    let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                    p0 = p1;
+                    p1 = p2;
+                }
+                let dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+                let dx = p1 / dp;
+                x -= dx;
+                if dx.abs() < 1e-16 {
+                    break;
+                }
+            }
+            let (mut p0, mut p1) = (1.0, x);
+            for k in 2..=n {
+                let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            let dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+            (x, 2.0 / ((1.0 - x * x) * dp * dp))
+        })
+        .collect()
+}
+
+/// Distance from `p` to the segment a–b.
+fn segment_distance(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    let ab = b - a;
+    let t = ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+    (p - (a + ab * t)).norm()
+}
+
+fn point(x: &[Vector3<f64>], t: &[usize; 3], bary: &[f64; 3]) -> Vector3<f64> {
+    x[t[0]] * bary[0] + x[t[1]] * bary[1] + x[t[2]] * bary[2]
+}
+
+fn area(x: &[Vector3<f64>], t: &[usize; 3]) -> f64 {
+    0.5 * (x[t[1]] - x[t[0]]).cross(&(x[t[2]] - x[t[0]])).norm()
+}
+
+impl FilmQuadrature {
+    /// The quadrature of the film with reference nodes `reference` [m] and `triangles`.
+    pub fn new(reference: &[Vector3<f64>], triangles: &[[usize; 3]]) -> Result<Self, SolveError> {
+        // Boundary edges: those of a single triangle.
+        let mut count: HashMap<(usize, usize), usize> = HashMap::new();
+        for t in triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                *count.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+            }
+        }
+        let boundary: Vec<(usize, usize)> = count
+            .iter()
+            .filter(|(_, c)| **c == 1)
+            .map(|(e, _)| *e)
+            .collect();
+        let on_edge: Vec<bool> = {
+            let mut v = vec![false; reference.len()];
+            for &(a, b) in &boundary {
+                v[a] = true;
+                v[b] = true;
+            }
+            v
+        };
+        let mean_edge = {
+            let edges: Vec<f64> = count
+                .keys()
+                .map(|&(a, b)| (reference[a] - reference[b]).norm())
+                .collect();
+            edges.iter().sum::<f64>() / edges.len().max(1) as f64
+        };
+        let s = |y: &Vector3<f64>| {
+            let d = boundary
+                .iter()
+                .map(|&(a, b)| segment_distance(y, &reference[a], &reference[b]))
+                .fold(f64::INFINITY, f64::min);
+            (mean_edge / d.max(1e-300)).sqrt()
+        };
+        let weigh = |t: &[usize; 3], rule: Vec<QPoint>| -> Vec<QPoint> {
+            rule.into_iter()
+                .map(|q| QPoint {
+                    bary: q.bary,
+                    w: q.w * s(&point(reference, t, &q.bary)),
+                })
+                .collect()
+        };
+        let mut rules = Vec::with_capacity(triangles.len());
+        let mut apex = Vec::with_capacity(triangles.len());
+        for t in triangles {
+            // On the edge: graded at the vertex with the most boundary edges of this triangle.
+            let edges_at = |k: usize| {
+                [t[(k + 1) % 3], t[(k + 2) % 3]]
+                    .iter()
+                    .filter(|&&o| count.get(&(t[k].min(o), t[k].max(o))) == Some(&1))
+                    .count()
+            };
+            let rule = match (0..3)
+                .filter(|&k| on_edge[t[k]])
+                .max_by_key(|&k| edges_at(k))
+            {
+                Some(k) => graded_duffy(k, GRADED),
+                None => dunavant4(),
+            };
+            rules.push(weigh(t, rule));
+            apex.push([0, 1, 2].map(|k| weigh(t, graded_duffy(k, GRADED))));
+        }
+        let ref_area: Vec<f64> = triangles.iter().map(|t| area(reference, t)).collect();
+        let moments: Vec<[(f64, [f64; 3]); 3]> = rules
+            .iter()
+            .map(|rule| {
+                [0, 1, 2].map(|k| {
+                    let m: f64 = rule.iter().map(|q| q.w * q.bary[k]).sum();
+                    let mut c = [0.0; 3];
+                    for q in rule {
+                        for (ci, bi) in c.iter_mut().zip(q.bary) {
+                            *ci += q.w * q.bary[k] * bi / m;
+                        }
+                    }
+                    (m, c)
+                })
+            })
+            .collect();
+        let n = reference.len();
+        let mut node_weight = vec![0.0; n];
+        let mut entries = Vec::new();
+        let mut values = Vec::new();
+        for ((t, rule), a) in triangles.iter().zip(&rules).zip(&ref_area) {
+            for j in 0..3 {
+                node_weight[t[j]] += a * rule.iter().map(|q| q.w * q.bary[j]).sum::<f64>();
+                for k in 0..3 {
+                    entries.push((t[j], t[k]));
+                    values.push(
+                        a * rule
+                            .iter()
+                            .map(|q| q.w * q.bary[j] * q.bary[k])
+                            .sum::<f64>(),
+                    );
+                }
+            }
+        }
+        let mass = SparseLu::new(n, &entries)?.factor(&values)?;
+        let mut node_triangles = vec![Vec::new(); n];
+        for (k, t) in triangles.iter().enumerate() {
+            for &v in t {
+                node_triangles[v].push(k);
+            }
+        }
+        let film_area: f64 = ref_area.iter().sum();
+        Ok(FilmQuadrature {
+            reach: (NEAR * mean_edge).max(NEAR_SIZE * film_area.sqrt()),
+            triangles: triangles.to_vec(),
+            node_triangles,
+            rules,
+            apex,
+            moments,
+            node_weight,
+            mass,
+            mean_edge,
+        })
+    }
+
+    /// What every row of the collocation matrix at configuration `x` shares: triangle areas
+    /// and centroids, each triangle's moment points, each node's far point and weight.
+    fn configuration(&self, x: &[Vector3<f64>]) -> Configuration {
+        let n = x.len();
+        let areas: Vec<f64> = self.triangles.iter().map(|t| area(x, t)).collect();
+        let centroids = self
+            .triangles
+            .iter()
+            .map(|t| (x[t[0]] + x[t[1]] + x[t[2]]) / 3.0)
+            .collect();
+        let mut moment_points = Vec::with_capacity(self.triangles.len());
+        let (mut sum, mut far_weights) = (vec![Vector3::zeros(); n], vec![0.0; n]);
+        for ((t, tri), a) in self.triangles.iter().enumerate().zip(&areas) {
+            let mut pts = [(Vector3::zeros(), 0.0); 3];
+            for (k, p) in pts.iter_mut().enumerate() {
+                let (m, c) = self.moments[t][k];
+                let (y, w) = (point(x, tri, &c), m * a);
+                *p = (y, w);
+                sum[tri[k]] += y * w;
+                far_weights[tri[k]] += w;
+            }
+            moment_points.push(pts);
+        }
+        let far_points = sum
+            .iter()
+            .zip(&far_weights)
+            .map(|(s, w)| if *w > 0.0 { s / *w } else { *s })
+            .collect();
+        Configuration {
+            areas,
+            centroids,
+            moment_points,
+            far_points,
+            far_weights,
+        }
+    }
+
+    /// The row block of target node `i` of the collocation matrix at configuration `x` (with
+    /// its shared parts `c`): for each node k, the 3×3 block of M_ik, into `row`. `zone` is
+    /// scratch (one entry per triangle). Triangles within [`CLOSE`] mean edge lengths are
+    /// integrated in full, those within the reach through their three moment points, the rest
+    /// through each node's far point.
+    fn collocation_row(
+        &self,
+        kernel: &Stokeslets,
+        x: &[Vector3<f64>],
+        c: &Configuration,
+        i: usize,
+        row: &mut [Matrix3<f64>],
+        zone: &mut [Zone],
+    ) {
+        let xi = x[i];
+        let (close2, reach2) = ((CLOSE * self.mean_edge).powi(2), self.reach * self.reach);
+        for (z, centroid) in zone.iter_mut().zip(&c.centroids) {
+            let d2 = (centroid - xi).norm_squared();
+            *z = if d2 <= close2 {
+                Zone::Close
+            } else if d2 <= reach2 {
+                Zone::Mid
+            } else {
+                Zone::Far
+            };
+        }
+        let has_far = |k: usize| self.node_triangles[k].iter().any(|&t| zone[t] == Zone::Far);
+        for (k, r) in row.iter_mut().enumerate() {
+            *r = if has_far(k) {
+                kernel.block(&xi, &c.far_points[k]) * c.far_weights[k]
+            } else {
+                Matrix3::zeros()
+            };
+        }
+        for (t, tri) in self.triangles.iter().enumerate() {
+            if zone[t] == Zone::Far {
+                continue;
+            }
+            for k in 0..3 {
+                if has_far(tri[k]) {
+                    row[tri[k]] -=
+                        kernel.block(&xi, &c.far_points[tri[k]]) * c.moment_points[t][k].1;
+                }
+            }
+            if zone[t] == Zone::Mid {
+                for (k, (y, w)) in c.moment_points[t].iter().enumerate() {
+                    row[tri[k]] += kernel.block(&xi, y) * *w;
+                }
+                continue;
+            }
+            let rule = match tri.iter().position(|&v| v == i) {
+                Some(k) => &self.apex[t][k],
+                None => &self.rules[t],
+            };
+            let scale = c.areas[t];
+            let mut exact = [Matrix3::zeros(); 3];
+            for q in rule {
+                let g = kernel.block(&xi, &point(x, tri, &q.bary)) * (q.w * scale);
+                for (e, b) in exact.iter_mut().zip(q.bary) {
+                    *e += g * b;
+                }
+            }
+            for (k, e) in exact.iter().enumerate() {
+                row[tri[k]] += e;
+            }
+        }
+    }
+
+    /// The collocation matrix M at configuration `x` (3N × 3N: velocities at the nodes per
+    /// density coefficient), into `m`; rows in parallel with `fluid.par`. The nodal mobility is
+    /// M G⁻¹ ([`FilmQuadrature::solve_mass`]).
+    pub fn fill_collocation(&self, fluid: &Stokeslets, x: &[Vector3<f64>], m: &mut Mat<f64>) {
+        let n = x.len();
+        if m.nrows() != 3 * n || m.ncols() != 3 * n {
+            *m = Mat::zeros(3 * n, 3 * n);
+        }
+        let c = self.configuration(x);
+        let fill = |i: usize, mut rows: MatMut<'_, f64>| {
+            let mut row = vec![Matrix3::zeros(); n];
+            let mut zone = vec![Zone::Far; self.triangles.len()];
+            self.collocation_row(fluid, x, &c, i, &mut row, &mut zone);
+            for (k, b) in row.iter().enumerate() {
+                for p in 0..3 {
+                    for q in 0..3 {
+                        rows[(p, 3 * k + q)] = b[(p, q)];
+                    }
+                }
+            }
+        };
+        match parallel::kernel(fluid.par) {
+            Par::Seq => {
+                for i in 0..n {
+                    fill(i, m.as_mut().subrows_mut(3 * i, 3));
+                }
+            }
+            _ => m
+                .par_row_chunks_mut(3)
+                .enumerate()
+                .for_each(|(i, rows)| fill(i, rows)),
+        }
+    }
+
+    /// out = M G⁻¹ for the dense 3N × 3N `m` (column blocks of 3 per node, as the collocation
+    /// matrix): the nodal mobility.
+    pub fn right_solve_mass(
+        &self,
+        m: faer::MatRef<'_, f64>,
+        mut out: MatMut<'_, f64>,
+    ) -> Result<(), SolveError> {
+        let (rows, n) = (m.nrows(), m.ncols() / 3);
+        let mut y = vec![0.0; n * rows];
+        for q in 0..3 {
+            // Column r of Y holds row r of M's component-q columns; G symmetric: (M G⁻¹)ᵀ = G⁻¹ Mᵀ.
+            for r in 0..rows {
+                for k in 0..n {
+                    y[r * n + k] = m[(r, 3 * k + q)];
+                }
+            }
+            self.mass.solve(&mut y, rows)?;
+            for r in 0..rows {
+                for j in 0..n {
+                    out[(r, 3 * j + q)] = y[r * n + j];
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Replaces the nodal forces `v` (3N values, x y z per node) by the density coefficients
+    /// G⁻¹ v.
+    pub fn solve_mass(&self, v: &mut [f64]) -> Result<(), SolveError> {
+        let n = v.len() / 3;
+        let mut rhs: Vec<f64> = (0..3)
+            .flat_map(|a| (0..n).map(move |j| (a, j)))
+            .map(|(a, j)| v[3 * j + a])
+            .collect();
+        self.mass.solve(&mut rhs, 3)?;
+        for a in 0..3 {
+            for j in 0..n {
+                v[3 * j + a] = rhs[a * n + j];
+            }
+        }
+        Ok(())
+    }
+
+    /// The 6×6 resistance of the rigid film at configuration `x` about `center` [SI]:
+    /// (F, T) = −R (U, Ω).
+    pub fn rigid_resistance(
+        &self,
+        fluid: &Stokeslets,
+        x: &[Vector3<f64>],
+        center: &Vector3<f64>,
+    ) -> Matrix6<f64> {
+        let n = x.len();
+        let c = self.configuration(x);
+        let mut colloc = Mat::<f64>::zeros(3 * n, 3 * n);
+        let mut row = vec![Matrix3::zeros(); n];
+        let mut zone = vec![Zone::Far; self.triangles.len()];
+        for i in 0..n {
+            self.collocation_row(fluid, x, &c, i, &mut row, &mut zone);
+            for (k, b) in row.iter().enumerate() {
+                for p in 0..3 {
+                    for q in 0..3 {
+                        colloc[(3 * i + p, 3 * k + q)] = b[(p, q)];
+                    }
+                }
+            }
+        }
+        let rhs = Mat::from_fn(3 * n, 6, |r, c| {
+            let (node, a) = (r / 3, r % 3);
+            if c < 3 {
+                if a == c { 1.0 } else { 0.0 }
+            } else {
+                let mut w = Vector3::zeros();
+                w[c - 3] = 1.0;
+                w.cross(&(x[node] - center))[a]
+            }
+        });
+        let c = colloc.partial_piv_lu().solve(&rhs);
+        let mut r = Matrix6::zeros();
+        for col in 0..6 {
+            let coef =
+                |j: usize| Vector3::new(c[(3 * j, col)], c[(3 * j + 1, col)], c[(3 * j + 2, col)]);
+            let (mut force, mut torque) = (Vector3::zeros(), Vector3::zeros());
+            for (t, tri) in self.triangles.iter().enumerate() {
+                let scale = area(x, tri);
+                for q in &self.rules[t] {
+                    let f = (coef(tri[0]) * q.bary[0]
+                        + coef(tri[1]) * q.bary[1]
+                        + coef(tri[2]) * q.bary[2])
+                        * (q.w * scale);
+                    force += f;
+                    torque += (point(x, tri, &q.bary) - center).cross(&f);
+                }
+            }
+            r.fixed_view_mut::<3, 1>(0, col).copy_from(&force);
+            r.fixed_view_mut::<3, 1>(3, col).copy_from(&torque);
+        }
+        r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Gauss–Legendre rule integrates polynomials of degree 2n − 1 exactly; the degree-4
+    /// triangle rule integrates 1, x and x² exactly and the cosine-graded Duffy rules (not
+    /// polynomial-exact: spectrally convergent) to 1e-6 at n = 10, 1e-9 at n = 20.
+    #[test]
+    fn rules_integrate_polynomials() {
+        let gl = gauss_legendre(7);
+        let int: f64 = gl.iter().map(|(x, w)| w * x.powi(12)).sum();
+        assert!((int - 2.0 / 13.0).abs() < 1e-14, "{int}");
+        for (rule, tol) in [
+            (dunavant4(), 1e-12),
+            (graded_duffy(0, GRADED), 1e-6),
+            (graded_duffy(2, GRADED), 1e-6),
+            (graded_duffy(1, 20), 1e-9),
+        ] {
+            let sum =
+                |f: &dyn Fn([f64; 3]) -> f64| rule.iter().map(|q| q.w * f(q.bary)).sum::<f64>();
+            for (value, exact) in [
+                (sum(&|_| 1.0), 1.0),
+                (sum(&|b| b[1]), 1.0 / 3.0),
+                (sum(&|b| b[1] * b[1]), 1.0 / 6.0),
+                (sum(&|b| b[1] * b[2]), 1.0 / 12.0),
+            ] {
+                assert!((value - exact).abs() < tol, "{value} vs {exact}");
+            }
+        }
+    }
+}
