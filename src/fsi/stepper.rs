@@ -145,11 +145,6 @@ impl<'a> FsiStepper<'a> {
         self.asm.grad.iter().map(|g| -g).collect()
     }
 
-    /// The fluid model.
-    pub fn fluid(&self) -> &Stokeslets {
-        &self.fluid
-    }
-
     /// Advances by `dt` [s] to the field `b` [T] at the new time.
     pub fn step(&mut self, dt: f64, b: &Vector3<f64>) -> Result<(), StepFailure> {
         let alpha = match self.has_prev.then_some(&self.prev) {

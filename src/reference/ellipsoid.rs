@@ -18,20 +18,9 @@
 //!
 //! The integrals are evaluated numerically (λ = s², then s = m tan θ with m the largest
 //! semi-axis, composite Gauss–Legendre on θ ∈ [0, π/2]), to about 1e-13 relative.
+use crate::numerics::quadrature::gauss_legendre;
 use nalgebra::{Matrix6, Vector3};
 use std::f64::consts::PI;
-
-/// Gauss–Legendre nodes and weights on [−1, 1] (8 points).
-const GL: [(f64, f64); 8] = [
-    (-0.960_289_856_497_536_2, 0.101_228_536_290_376_26),
-    (-0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
-    (-0.525_532_409_916_329_0, 0.313_706_645_877_887_3),
-    (-0.183_434_642_495_649_8, 0.362_683_783_378_362_0),
-    (0.183_434_642_495_649_8, 0.362_683_783_378_362_0),
-    (0.525_532_409_916_329_0, 0.313_706_645_877_887_3),
-    (0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
-    (0.960_289_856_497_536_2, 0.101_228_536_290_376_26),
-];
 
 /// ∫₀^∞ dλ / ((a_k² + λ) Δ(λ)) for `k` = Some(axis), or ∫₀^∞ dλ / Δ(λ) for `k` = None; with
 /// λ = s² the integrand becomes 2 s / ((a_k² + s²) Δ), finite at s = 0 even for a₃ = 0.
@@ -56,10 +45,11 @@ fn integral(a: &[f64; 3], k: Option<usize>) -> f64 {
     };
     let panels = 400;
     let h = 0.5 * PI / panels as f64;
+    let gl = gauss_legendre(8);
     let mut sum = 0.0;
     for p in 0..panels {
         let mid = (p as f64 + 0.5) * h;
-        for (x, w) in GL {
+        for &(x, w) in &gl {
             let theta = mid + 0.5 * h * x;
             let (sin, cos) = theta.sin_cos();
             if cos <= 0.0 {

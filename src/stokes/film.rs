@@ -34,6 +34,7 @@
 //!   O((h/r)²) of that contribution.
 use super::Stokeslets;
 use crate::numerics::parallel::{self, Par};
+use crate::numerics::quadrature::gauss_legendre;
 use crate::numerics::sparse::{SolveError, SparseFactor, SparseLu};
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatMut};
@@ -145,37 +146,6 @@ fn graded_duffy(apex: usize, n: usize) -> Vec<QPoint> {
         }
     }
     out
-}
-
-/// Gauss–Legendre nodes and weights on [−1, 1] (Newton on the Legendre recurrence).
-fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
-    (0..n)
-        .map(|i| {
-            let mut x = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
-            for _ in 0..100 {
-                let (mut p0, mut p1) = (1.0, x);
-                for k in 2..=n {
-                    let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
-                    p0 = p1;
-                    p1 = p2;
-                }
-                let dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
-                let dx = p1 / dp;
-                x -= dx;
-                if dx.abs() < 1e-16 {
-                    break;
-                }
-            }
-            let (mut p0, mut p1) = (1.0, x);
-            for k in 2..=n {
-                let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
-                p0 = p1;
-                p1 = p2;
-            }
-            let dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
-            (x, 2.0 / ((1.0 - x * x) * dp * dp))
-        })
-        .collect()
 }
 
 /// Distance from `p` to the segment a–b.
@@ -557,14 +527,10 @@ impl FilmQuadrature {
 mod tests {
     use super::*;
 
-    /// The Gauss–Legendre rule integrates polynomials of degree 2n − 1 exactly; the degree-4
-    /// triangle rule integrates 1, x and x² exactly and the cosine-graded Duffy rules (not
+    /// The degree-4 triangle rule integrates 1, x and x² exactly and the cosine-graded Duffy rules (not
     /// polynomial-exact: spectrally convergent) to 1e-6 at n = 10, 1e-9 at n = 20.
     #[test]
     fn rules_integrate_polynomials() {
-        let gl = gauss_legendre(7);
-        let int: f64 = gl.iter().map(|(x, w)| w * x.powi(12)).sum();
-        assert!((int - 2.0 / 13.0).abs() < 1e-14, "{int}");
         for (rule, tol) in [
             (dunavant4(), 1e-12),
             (graded_duffy(0, GRADED), 1e-6),
