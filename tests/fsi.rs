@@ -101,3 +101,41 @@ fn symmetric_strip_under_a_pure_couple_does_not_translate() {
     let q = out.trajectory[out.trajectory.len() / 4].orientation;
     assert!(q[0].abs() < 0.8, "strip did not follow the field: {q:?}");
 }
+
+/// Meshes resolve every part: each of the five swimmers at L/W = 1, 4 and 8 meshes with at least
+/// four elements across its width (and each flap), and the L/W = 8 finger, whose flaps are
+/// narrower than the default element, runs on the full model (20 steps) to a physical status.
+#[test]
+fn every_part_is_resolved_and_the_slender_finger_runs() {
+    let model = full(&[]);
+    for name in [
+        "finger-shaped",
+        "field-induced",
+        "drag-induced",
+        "carangiform",
+        "anguilliform",
+    ] {
+        for ar in [1.0, 4.0, 8.0] {
+            let mut d = common::design(&format!("designs/{name}.toml"), &[]);
+            d.set_aspect_ratio(ar).unwrap();
+            let mesh = model.mesh(&d).unwrap();
+            // Nodes on the rear edge (x = 0): at least 5 across the width, or 5 per flap.
+            let rear = mesh.nodes_at_x(0.0, 1e-12).len();
+            let parts = if name == "finger-shaped" { 3 } else { 1 };
+            assert!(rear >= 5 * parts, "{name} at L/W {ar}: {rear} rear nodes");
+        }
+    }
+    let mut d = common::design("designs/finger-shaped.toml", &[]);
+    d.set_aspect_ratio(8.0).unwrap();
+    let fast = full(&["steps_per_cycle=20"]);
+    let out = fast
+        .simulate(
+            &d,
+            &RunOptions {
+                cycles: 1,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+    assert_ne!(out.status, SimStatus::Diverged, "{:?}", out.status_detail);
+}

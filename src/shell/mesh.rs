@@ -136,7 +136,8 @@ pub fn mesh_design(design: &Design, element_size: f64) -> Result<ShellMesh, Mesh
         (Outline::Rectangle, _) => {
             check_size(h, w, "at most the width W")?;
             let mut flat = Flat::default();
-            let (nx, ny) = (cells(l, h), cells(w, h).max(2.0));
+            let (hx, hy) = across(h, w);
+            let (nx, ny) = (cells(l, hx), cells(w, hy).max(MIN_ACROSS));
             check_budget(2.0 * nx * ny, h)?;
             flat.block(
                 &linspace(0.0, l, nx),
@@ -237,6 +238,18 @@ fn check_budget(triangles: f64, h: f64) -> Result<(), MeshError> {
 
 /// Number of cells of size at most `h` across `length` (as f64, at least 1), tolerant to
 /// round-off so that `h = length / n` gives n.
+/// Elements across every part of a film, at the least: three are needed to resolve a part's
+/// bending and flow across it, and an even count keeps a criss-cross grid mirror-symmetric
+/// across the part (its diagonals alternate with the parity of the cell).
+const MIN_ACROSS: f64 = 4.0;
+
+/// Element sizes along and across a part of width `width` for a requested size `h`: at least
+/// [`MIN_ACROSS`] elements across, and elements at most twice as long as they are wide.
+fn across(h: f64, width: f64) -> (f64, f64) {
+    let hy = h.min(width / MIN_ACROSS);
+    (h.min(2.0 * hy), hy)
+}
+
 fn cells(length: f64, h: f64) -> f64 {
     (length / h - 1e-9).ceil().max(1.0)
 }
@@ -345,15 +358,13 @@ fn finger(l: f64, w: f64, spec: &FingerSpec, h: f64) -> Result<Flat, MeshError> 
         });
     }
     let flap_w = spec.flap_width() * w;
-    check_size(
-        h,
-        flap_w,
-        "at most the flap width (1 - 2 gap)/3 W, so that a flap is at least two elements across",
-    )?;
+    check_size(h, w, "at most the width W")?;
+    // The flaps set the grid: the base shares their y-lines.
+    let (hx, hy) = across(h, flap_w);
     let x_joint = (1.0 - bl) * l;
-    let (nx_flap, nx_base) = (cells(x_joint, h), cells(l - x_joint, h));
-    let ny_flap = cells(flap_w, h).max(2.0);
-    let ny_gap = if gap > 0.0 { cells(gap * w, h) } else { 0.0 };
+    let (nx_flap, nx_base) = (cells(x_joint, hx), cells(l - x_joint, hx));
+    let ny_flap = cells(flap_w, hy).max(MIN_ACROSS);
+    let ny_gap = if gap > 0.0 { cells(gap * w, hy) } else { 0.0 };
     let ny_base = 3.0 * ny_flap + 2.0 * ny_gap;
     check_budget(2.0 * (nx_base * ny_base + 3.0 * nx_flap * ny_flap), h)?;
 
@@ -454,7 +465,7 @@ fn ellipse(l: f64, w: f64, h: f64) -> Result<Flat, MeshError> {
         a: 0.5 * l,
         b: 0.5 * w,
     };
-    let size = h.min(0.5 * w);
+    let size = h.min(w / MIN_ACROSS);
     let area = std::f64::consts::PI * shape.a * shape.b;
     check_budget(ELLIPSE_DENSITY * area / (size * size), h)?;
     let boundary: Vec<_> = shape
@@ -754,16 +765,18 @@ mod tests {
         let d = design("anguilliform");
         let h = DEFAULT_ELEMENT_SIZE_OVER_L * d.length();
         let m = mesh_design(&d, h).unwrap();
-        let (nx, ny) = (22, 3); // ⌈5/0.23⌉, ⌈0.625/0.23⌉
+        let (nx, ny) = (22, 4); // ⌈5/0.23⌉, and at least 4 across 0.625
         assert_eq!(m.nodes.len(), (nx + 1) * (ny + 1));
         assert_eq!(m.triangles.len(), 2 * nx * ny);
         assert_eq!(m.nodes_at_x(0.0, 1e-12).len(), ny + 1);
         assert_eq!(m.nodes_at_x(d.length(), 1e-12).len(), ny + 1);
-        // h = L/n gives exactly n cells; a size above W/2 still gives two across.
+        // h = L/n gives exactly n cells; a size above W/4 still gives four across, with
+        // elements at most twice as long as wide.
         let m = mesh_design(&d, d.length() / 20.0).unwrap();
-        assert_eq!(m.triangles.len(), 2 * 20 * 3);
+        assert_eq!(m.triangles.len(), 2 * 20 * 4);
         let m = mesh_design(&d, 0.9 * d.width()).unwrap();
-        assert_eq!(m.nodes_at_x(0.0, 1e-12).len(), 3);
+        assert_eq!(m.nodes_at_x(0.0, 1e-12).len(), 5);
+        assert_eq!(m.nodes_at_x(d.width() / 2.0, 1e-12).len(), 5);
         // Diagonals: as many rising as falling (to one column's worth).
         let m = default_mesh(&design("carangiform"));
         let (mut rising, mut falling) = (0i64, 0i64);
@@ -998,12 +1011,12 @@ mod tests {
         let f = design("finger-shaped");
         let spec = f.geometry.finger.unwrap();
         let flap_w = spec.flap_width() * f.width();
-        let e = mesh_design(&f, 1.01 * flap_w).unwrap_err();
-        assert!(
-            matches!(e, MeshError::ElementSize { max, .. } if max == flap_w),
-            "{e}"
-        );
-        assert!(mesh_design(&f, flap_w).is_ok());
+        // An element wider than a flap is refined across the flaps: four elements across each.
+        for h in [flap_w, 1.01 * flap_w, 3.0 * flap_w] {
+            let m = mesh_design(&f, h).unwrap();
+            let tip = m.nodes_at_x(0.0, 1e-12);
+            assert_eq!(tip.len(), 3 * 5, "h = {h}: three flaps of four elements");
+        }
         let e = mesh_design(&f, 1e-6).unwrap_err();
         assert!(matches!(e, MeshError::TooManyTriangles { .. }), "{e}");
 

@@ -24,10 +24,11 @@
 //!
 //! Quadrature, in the reference configuration's barycentric coordinates (so it follows every
 //! affine deformation of a triangle):
-//! - a triangle with a vertex on the edge, and a triangle whose vertex is the target, use a
-//!   Duffy rule at that vertex, u = (1 − cos πξ)/2 and v = (1 − cos πη)/2 on an n × n Gauss
-//!   grid: it integrates the 1/r of the target and the d^{−1/2} of s on every edge and vertex of
-//!   the triangle to high order;
+//! - a triangle whose vertex is the target uses a Duffy rule at that vertex,
+//!   u = (1 − cos πξ)/2 and v = (1 − cos πη)/2 on an n × n Gauss grid: it integrates the 1/r of
+//!   the target and the d^{−1/2} of s on every edge and vertex of the triangle to high order; a
+//!   triangle with a vertex on the edge uses the mean of the three (so the rule, like the mesh,
+//!   is symmetric);
 //! - other triangles a 6-point rule of degree 4 (Dunavant 1985);
 //! - a triangle further than `near` mean edge lengths from the target contributes through one
 //!   point per vertex: its s-weighted hat moment at the moment's centroid, which is exact to
@@ -40,7 +41,7 @@ use faer::linalg::solvers::Solve;
 use faer::{Mat, MatMut};
 use nalgebra::{Matrix3, Matrix6, Vector3};
 use rayon::prelude::*;
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 use std::f64::consts::PI;
 
 /// Gauss points of the Duffy rules on triangles touching the edge or the target.
@@ -167,7 +168,7 @@ impl FilmQuadrature {
     /// The quadrature of the film with reference nodes `reference` [m] and `triangles`.
     pub fn new(reference: &[Vector3<f64>], triangles: &[[usize; 3]]) -> Result<Self, SolveError> {
         // Boundary edges: those of a single triangle.
-        let mut count: HashMap<(usize, usize), usize> = HashMap::new();
+        let mut count: BTreeMap<(usize, usize), usize> = BTreeMap::new();
         for t in triangles {
             for k in 0..3 {
                 let (a, b) = (t[k], t[(k + 1) % 3]);
@@ -212,19 +213,19 @@ impl FilmQuadrature {
         let mut rules = Vec::with_capacity(triangles.len());
         let mut apex = Vec::with_capacity(triangles.len());
         for t in triangles {
-            // On the edge: graded at the vertex with the most boundary edges of this triangle.
-            let edges_at = |k: usize| {
-                [t[(k + 1) % 3], t[(k + 2) % 3]]
-                    .iter()
-                    .filter(|&&o| count.get(&(t[k].min(o), t[k].max(o))) == Some(&1))
-                    .count()
-            };
-            let rule = match (0..3)
-                .filter(|&k| on_edge[t[k]])
-                .max_by_key(|&k| edges_at(k))
-            {
-                Some(k) => graded_duffy(k, GRADED),
-                None => dunavant4(),
+            // On the edge: the three Duffy rules graded at each vertex, a third of the weight
+            // each, so that the rule does not depend on the order of the vertices and a
+            // symmetric mesh gives a symmetric operator.
+            let rule = if t.iter().any(|&v| on_edge[v]) {
+                (0..3)
+                    .flat_map(|k| graded_duffy(k, GRADED))
+                    .map(|q| QPoint {
+                        bary: q.bary,
+                        w: q.w / 3.0,
+                    })
+                    .collect()
+            } else {
+                dunavant4()
             };
             rules.push(weigh(t, rule));
             apex.push([0, 1, 2].map(|k| weigh(t, graded_duffy(k, GRADED))));
