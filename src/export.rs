@@ -157,8 +157,8 @@ pub fn magnetization_plan(design: &Design) -> Vec<String> {
     }
 }
 
-/// Stages models/surrogate.toml, models/full.toml (for the models `setup` loaded) and
-/// models/regimes.toml with every setting as the setup has it, overrides applied: the design
+/// Stages models/surrogate.toml, models/full.toml (for the models `setup` loaded),
+/// models/regimes.toml and models/imperfection.toml with every setting as the setup has it, overrides applied: the design
 /// beside them reads them first, so it reloads to the exported predictions.
 fn write_models(setup: &Setup, od: &OutputDir) -> Result<()> {
     let header = |what: &str| {
@@ -167,7 +167,7 @@ fn write_models(setup: &Setup, od: &OutputDir) -> Result<()> {
             env!("CARGO_PKG_VERSION")
         )
     };
-    let mut regimes = None;
+    let mut shared = None;
     for m in setup.models()? {
         let (file, what, text) = match &m {
             Model::Surrogate(r) => (
@@ -182,11 +182,13 @@ fn write_models(setup: &Setup, od: &OutputDir) -> Result<()> {
             ),
         };
         od.write_in("models", file, (header(what) + &text).as_bytes())?;
-        regimes = Some(m.thresholds());
+        shared = Some((m.thresholds(), m.imperfection()));
     }
-    if let Some(th) = regimes {
+    if let Some((th, im)) = shared {
         let text = header("Regime thresholds") + &toml::to_string(&th)?;
         od.write_in("models", "regimes.toml", text.as_bytes())?;
+        let text = header("Imperfection") + &toml::to_string(&im)?;
+        od.write_in("models", "imperfection.toml", text.as_bytes())?;
     }
     Ok(())
 }

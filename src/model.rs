@@ -1,7 +1,7 @@
 //! The model factory: which model answers ([`ModelKind`]) and a loaded model of either kind
 //! ([`Model`]), whose settings are read once (from models/surrogate.toml or models/full.toml,
-//! and the shared models/regimes.toml) and changed in memory. The physics modules only define
-//! their settings; every file of models/ is read here.
+//! and the shared models/regimes.toml and models/imperfection.toml) and changed in memory. The
+//! physics modules only define their settings; every file of models/ is read here.
 use crate::design::Design;
 use crate::error::InputError;
 use crate::fsi::FullModel;
@@ -10,6 +10,7 @@ use crate::params::MODEL_PREFIXES;
 use crate::rod::RodModel;
 use crate::settings::Validate;
 use crate::sim::metrics::Thresholds;
+use crate::sim::Imperfection;
 use crate::sim::{DeformOutcome, DeformRequest, RunOptions, SimError, SimOutcome, Simulator};
 use nalgebra::Matrix6;
 use serde::{Deserialize, Serialize};
@@ -57,22 +58,25 @@ fn read<T: serde::de::DeserializeOwned + Validate>(
     Ok(t)
 }
 
-/// models/`name`.toml with `sets` (prefix stripped) and models/regimes.toml as they are.
-fn read_with_regimes<T: serde::de::DeserializeOwned + Validate>(
+/// models/`name`.toml with `sets` (prefix stripped), and models/regimes.toml and
+/// models/imperfection.toml as they are.
+fn read_with_shared<T: serde::de::DeserializeOwned + Validate>(
     name: &str,
     near: Option<&Path>,
     sets: &[String],
     sources: &mut Vec<PathBuf>,
-) -> Result<(T, Thresholds), InputError> {
+) -> Result<(T, Thresholds, Imperfection), InputError> {
     Ok((
         read(&format!("{name}.toml"), name, near, sets, sources)?,
         read("regimes.toml", "regimes", near, &[], sources)?,
+        read("imperfection.toml", "imperfection", near, &[], sources)?,
     ))
 }
 
 impl RodModel {
     /// Settings from models/surrogate.toml (searched near `near`) with `surrogate.*` overrides
-    /// (prefix stripped), and the regime thresholds of models/regimes.toml.
+    /// (prefix stripped), the regime thresholds of models/regimes.toml and the imperfection of
+    /// models/imperfection.toml.
     pub fn load(near: Option<&Path>, sets: &[String]) -> Result<Self, InputError> {
         Self::load_sources(near, sets, &mut Vec::new())
     }
@@ -82,14 +86,20 @@ impl RodModel {
         sets: &[String],
         sources: &mut Vec<PathBuf>,
     ) -> Result<Self, InputError> {
-        let (settings, regimes) = read_with_regimes("surrogate", near, sets, sources)?;
-        Ok(RodModel { settings, regimes })
+        let (settings, regimes, imperfection) =
+            read_with_shared("surrogate", near, sets, sources)?;
+        Ok(RodModel {
+            settings,
+            regimes,
+            imperfection,
+        })
     }
 }
 
 impl FullModel {
     /// Settings from models/full.toml (searched near `near`) with `full.*` overrides (prefix
-    /// stripped), and the regime thresholds of models/regimes.toml.
+    /// stripped), the regime thresholds of models/regimes.toml and the imperfection of
+    /// models/imperfection.toml.
     pub fn load(near: Option<&Path>, sets: &[String]) -> Result<Self, InputError> {
         Self::load_sources(near, sets, &mut Vec::new())
     }
@@ -99,8 +109,12 @@ impl FullModel {
         sets: &[String],
         sources: &mut Vec<PathBuf>,
     ) -> Result<Self, InputError> {
-        let (settings, regimes) = read_with_regimes("full", near, sets, sources)?;
-        Ok(FullModel { settings, regimes })
+        let (settings, regimes, imperfection) = read_with_shared("full", near, sets, sources)?;
+        Ok(FullModel {
+            settings,
+            regimes,
+            imperfection,
+        })
     }
 }
 
@@ -120,9 +134,9 @@ pub fn is_model_set(set: &str) -> bool {
 
 impl Model {
     /// Reads the settings of `kind` (models/surrogate.toml or models/full.toml, and the shared
-    /// models/regimes.toml, searched near `near`) with the overrides among `sets` that start
-    /// with its prefix or `regimes.`; the other model's overrides are ignored, so one command
-    /// line can drive both.
+    /// models/regimes.toml and models/imperfection.toml, searched near `near`) with the
+    /// overrides among `sets` that start with its prefix, `regimes.` or `imperfection.`; the
+    /// other model's overrides are ignored, so one command line can drive both.
     pub fn load(
         kind: ModelKind,
         near: Option<&Path>,
@@ -147,6 +161,11 @@ impl Model {
         if !regime_sets.is_empty() {
             *model.regimes_mut() = read("regimes.toml", "regimes", near, &regime_sets, sources)?;
         }
+        let imperfection_sets = prefixed(sets, "imperfection.");
+        if !imperfection_sets.is_empty() {
+            *model.imperfection_mut() =
+                read("imperfection.toml", "imperfection", near, &imperfection_sets, sources)?;
+        }
         Ok(model)
     }
 
@@ -157,13 +176,19 @@ impl Model {
         }
     }
 
-    /// Sets the model path `path` (with its prefix: `surrogate.`, `full.` or `regimes.`) to
-    /// `v`; a path of the other model is ignored. The settings are checked again.
+    /// Sets the model path `path` (with its prefix: `surrogate.`, `full.`, `regimes.` or
+    /// `imperfection.`) to `v`; a path of the other model is ignored. The settings are checked
+    /// again.
     pub fn set(&mut self, path: &str, v: f64) -> Result<(), InputError> {
         if let Some(rest) = path.strip_prefix("regimes.") {
             let th = self.regimes_mut();
             *th = with_number(th, "regimes", rest, v)?;
             return th.validate("regimes");
+        }
+        if let Some(rest) = path.strip_prefix("imperfection.") {
+            let im = self.imperfection_mut();
+            *im = with_number(im, "imperfection", rest, v)?;
+            return im.validate("imperfection");
         }
         let Some(rest) = path.strip_prefix(&format!("{}.", self.kind().name())) else {
             return Ok(());
@@ -184,6 +209,21 @@ impl Model {
         match self {
             Model::Surrogate(m) => &mut m.regimes,
             Model::Full(m) => &mut m.regimes,
+        }
+    }
+
+    /// The imperfection the model applies to swimming runs.
+    pub fn imperfection(&self) -> Imperfection {
+        match self {
+            Model::Surrogate(m) => m.imperfection,
+            Model::Full(m) => m.imperfection,
+        }
+    }
+
+    fn imperfection_mut(&mut self) -> &mut Imperfection {
+        match self {
+            Model::Surrogate(m) => &mut m.imperfection,
+            Model::Full(m) => &mut m.imperfection,
         }
     }
 

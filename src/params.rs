@@ -38,12 +38,14 @@ pub enum Parameter {
     },
     /// A dotted path of the design file.
     DesignPath(String),
-    /// A dotted path of a model's settings, with its prefix (surrogate., full., regimes.).
+    /// A dotted path of a model's settings, with its prefix (surrogate., full., regimes.,
+    /// imperfection.).
     ModelPath(String),
 }
 
-/// The prefixes of model paths: each model's settings and the shared regime table.
-pub const MODEL_PREFIXES: [&str; 3] = ["surrogate.", "full.", "regimes."];
+/// The prefixes of model paths: each model's settings and the shared regime and imperfection
+/// tables.
+pub const MODEL_PREFIXES: [&str; 4] = ["surrogate.", "full.", "regimes.", "imperfection."];
 
 /// Parameters known by name, besides `direction_deg.K.PLANE` and dotted paths.
 pub const NAMED: [(&str, Parameter); 6] = [

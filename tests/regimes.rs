@@ -72,20 +72,50 @@ fn unmagnetized_film_is_floppy() {
     assert_eq!(out.status, SimStatus::Floppy);
 }
 
-/// Reversing the directed field (its mean direction) is a rotation of the whole problem: the
-/// carangiform settles to exactly the reversed speed (completeness 1 within 1e-6; seen 2e-13).
-/// The finger-shaped film under a reversed rotation keeps its direction (not bi-directional,
-/// as in the paper's Table 1).
+/// Reversing the directed field together with the body (turned by π about z) is a rotation of
+/// the whole problem: the carangiform swims exactly the mirrored speeds, every cycle, with the
+/// imperfection on (it turns with the body); within 1e-12, seen 3e-16.
 #[test]
-fn reversal_of_the_field() {
+fn reversed_field_and_body_swim_mirrored() {
     let model = common::surrogate(&[]);
     let mut d = common::design("designs/carangiform.toml", &[]);
     d.set_mn(526.0).unwrap();
     d.set_fn(5.0).unwrap();
-    let r = reverse(&model, &d, 4, 10, 0.005, Par::rayon(0)).unwrap();
+    let run = |d: &magswim::design::Design, turn: f64| {
+        let options = RunOptions {
+            cycles: 4,
+            initial_rotation: nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), turn),
+            ..Default::default()
+        };
+        model.simulate(d, &options).unwrap().metrics.per_cycle_blpc
+    };
+    let forward = run(&d, 0.0);
+    let mut r = d.clone();
+    r.field = d.field.reversed();
+    let mirrored = run(&r, std::f64::consts::PI);
+    for (a, b) in forward.iter().zip(&mirrored) {
+        assert!((a + b).abs() < 1e-12, "{forward:?} {mirrored:?}");
+    }
+}
+
+/// Reversed on the fly, the head flips within a few hundredths of a period: a transient the
+/// default 100 steps per cycle do not resolve (the outcome changes with the step; the roll it
+/// excites then grows, tests/imperfection.rs). Resolved (400 steps per cycle; 1600 give the
+/// same to 1e-4), the carangiform reverses within one cycle to the mirrored speed: completeness
+/// 1 within 1e-3 (seen 0.99992; the rest is the roll excited by the 0.1° tilt). The
+/// finger-shaped film under a reversed rotation keeps its direction (not bi-directional, as in
+/// the paper's Table 1).
+#[test]
+fn reversal_of_the_field() {
+    let model = common::surrogate(&["steps_per_cycle=400"]);
+    let mut d = common::design("designs/carangiform.toml", &[]);
+    d.set_mn(526.0).unwrap();
+    d.set_fn(5.0).unwrap();
+    let r = reverse(&model, &d, 4, 8, 0.005, Par::rayon(0)).unwrap();
     assert!(r.reverses, "{r:?}");
-    assert!((r.completeness - 1.0).abs() < 1e-6, "{r:?}");
-    assert!(r.cycles_to_reverse.unwrap() <= 2);
+    assert!((r.completeness - 1.0).abs() < 1e-3, "{r:?}");
+    assert!(r.cycles_to_reverse.unwrap() <= 1);
+    let model = common::surrogate(&[]);
     let mut f = common::design("designs/finger-shaped.toml", &[]);
     f.set_mn(191.0).unwrap();
     f.set_fn(5.0).unwrap();

@@ -25,6 +25,7 @@ fn carangiform() -> Design {
 
 /// Mirroring the design about the x–z plane (y → −y: magnetization, field start direction and
 /// rotation sense) mirrors the motion: same x progress, y negated, to solver tolerance (1e-9 of L̄).
+/// The perfect design: the imperfection's tilts are not mirrored with it.
 #[test]
 fn mirrored_design_swims_the_mirrored_path() {
     let mut d = common::design(
@@ -43,7 +44,16 @@ fn mirrored_design_swims_the_mirrored_path() {
     );
     m.set_mn(200.0).unwrap();
     m.set_fn(15.0).unwrap();
-    let (a, b) = (swim(&d, &[], 2), swim(&m, &[], 2));
+    let mut model = common::surrogate(&[]);
+    model.imperfection = magswim::sim::Imperfection::none();
+    let options = RunOptions {
+        cycles: 2,
+        ..Default::default()
+    };
+    let (a, b) = (
+        model.simulate(&d, &options).unwrap(),
+        model.simulate(&m, &options).unwrap(),
+    );
     let scale = d.l_bar();
     assert!(
         a.metrics.blpc.abs() > 0.01,

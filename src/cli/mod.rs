@@ -102,7 +102,8 @@ pub struct DesignArgs {
     #[arg(long, allow_negative_numbers = true)]
     pub aspect_ratio: Option<f64>,
     /// Override any value: path.in.file=value (design), or surrogate.key=value / full.key=value
-    /// (model settings) / regimes.key=value (regime thresholds).
+    /// (model settings) / regimes.key=value (regime thresholds) / imperfection.key=value (the
+    /// film's imperfection).
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
     /// Print one JSON object on stdout instead of a summary.

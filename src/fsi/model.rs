@@ -11,6 +11,7 @@ use crate::shell::statics::solve_static;
 use crate::sim::Surface;
 use crate::sim::driver::load_ramp;
 use crate::sim::metrics::Thresholds;
+use crate::sim::Imperfection;
 use crate::sim::{
     Clamp, DeformOutcome, DeformRequest, DeformStatus, RunOptions, SimError, SimOutcome, Simulator,
 };
@@ -22,6 +23,9 @@ pub struct FullModel {
     pub settings: FullSettings,
     /// Regime thresholds (models/regimes.toml).
     pub regimes: Thresholds,
+    /// The fabricated film's imperfection, applied to every swimming run
+    /// (models/imperfection.toml).
+    pub imperfection: Imperfection,
 }
 
 impl FullModel {
@@ -75,8 +79,9 @@ impl Simulator for FullModel {
         self.regimes
     }
 
-    /// Free swimming in Stokes flow (src/fsi).
+    /// Free swimming in Stokes flow (src/fsi) of the design as fabricated.
     fn simulate(&self, design: &Design, run: &RunOptions) -> Result<SimOutcome, SimError> {
+        let design = &self.imperfection.apply(design);
         crate::fsi::run::swim(
             &self.mesh(design)?,
             design,

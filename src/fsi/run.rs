@@ -177,6 +177,22 @@ impl Swimmer for FullSwimmer<'_> {
     fn reset_history(&mut self) {
         self.stepper.reset_history();
     }
+    /// The largest rotation of a triangle's edge or normal.
+    fn turn_since(&self, (before, _): &Self::Snapshot) -> f64 {
+        let x = &self.stepper.x;
+        let frame = |p: &[Vector3<f64>], t: &[usize; 3]| {
+            let e = p[t[1]] - p[t[0]];
+            (e, e.cross(&(p[t[2]] - p[t[0]])))
+        };
+        self.mesh
+            .triangles
+            .iter()
+            .map(|t| {
+                let ((e0, n0), (e1, n1)) = (frame(before, t), frame(x, t));
+                e0.angle(&e1).max(n0.angle(&n1))
+            })
+            .fold(0.0, f64::max)
+    }
     fn centroid(&self) -> Vector3<f64> {
         self.centroid_of(&self.stepper.x)
     }
@@ -260,6 +276,7 @@ pub fn swim(
     let controls = Controls {
         steps_per_cycle: s.steps_per_cycle,
         max_step_halvings: s.max_step_halvings,
+        max_turn_per_step: s.max_turn_per_step,
         contact_check_every: s.contact_check_every,
         frames_per_cycle: s.frames_per_cycle,
         regimes,

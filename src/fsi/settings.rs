@@ -42,6 +42,9 @@ validated_settings! {
         pub krylov_max_iter: usize => count(1, 10_000),
         /// Maximum halvings of a failed step before the run is declared diverged.
         pub max_step_halvings: usize => count(0, 30),
+        /// Largest rotation of a material line in one step [rad]; a faster step is retried
+        /// as substeps.
+        pub max_turn_per_step: f64 => above(0.0, 10.0),
         /// Steps between self-contact checks.
         pub contact_check_every: usize => count(1, 1_000_000),
         /// Body frames per cycle written when output is requested.

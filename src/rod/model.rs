@@ -11,6 +11,7 @@ use crate::rod::stepper::{StepFailure, Stepper};
 use crate::sim::Surface;
 use crate::sim::driver::{Controls, Swimmer, Work, load_ramp, swim};
 use crate::sim::metrics::Thresholds;
+use crate::sim::Imperfection;
 use crate::sim::{
     Clamp, DeformOutcome, DeformRequest, DeformStatus, RunOptions, SimError, SimOutcome, Simulator,
 };
@@ -22,6 +23,9 @@ pub struct RodModel {
     pub settings: RodSettings,
     /// Regime thresholds (models/regimes.toml).
     pub regimes: Thresholds,
+    /// The fabricated film's imperfection, applied to every swimming run
+    /// (models/imperfection.toml).
+    pub imperfection: Imperfection,
 }
 
 /// Ribbon surface of the rod for VTK: one quad per segment, with magnetization and part as cell
@@ -101,6 +105,15 @@ impl Swimmer for RodSwimmer<'_> {
     fn restore(&mut self, snapshot: &RodState) {
         self.stepper.state = snapshot.clone();
     }
+    /// The largest rotation of a segment frame.
+    fn turn_since(&self, before: &RodState) -> f64 {
+        before
+            .r
+            .iter()
+            .zip(&self.stepper.state.r)
+            .map(|(a, b)| (a.transpose() * b).angle())
+            .fold(0.0, f64::max)
+    }
     fn reset_history(&mut self) {
         self.stepper.reset_history();
     }
@@ -140,6 +153,7 @@ impl Simulator for RodModel {
     }
 
     fn simulate(&self, design: &Design, run: &RunOptions) -> Result<SimOutcome, SimError> {
+        let design = &self.imperfection.apply(design);
         let body = RodBody::new(design, &self.settings);
         let s = &self.settings;
         let stepper = Stepper::new(
@@ -158,6 +172,7 @@ impl Simulator for RodModel {
         let controls = Controls {
             steps_per_cycle: s.steps_per_cycle,
             max_step_halvings: s.max_step_halvings,
+            max_turn_per_step: s.max_turn_per_step,
             contact_check_every: s.contact_check_every,
             frames_per_cycle: s.frames_per_cycle,
             regimes: self.regimes,

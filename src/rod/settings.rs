@@ -23,6 +23,9 @@ validated_settings! {
         pub newton_max_iter: usize => count(1, 200),
         /// Maximum halvings of a failed step before the run is declared diverged.
         pub max_step_halvings: usize => count(0, 30),
+        /// Largest rotation of a material line in one step [rad]; a faster step is retried
+        /// as substeps.
+        pub max_turn_per_step: f64 => above(0.0, 10.0),
         /// Largest increment of the load parameter q per quasi-static load step of `deform`.
         pub max_load_step: f64 => above(0.0, 1e3),
         /// Steps between self-contact checks.

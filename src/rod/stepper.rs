@@ -18,6 +18,10 @@ use crate::rod::drag::{SegmentDrag, segment_drag};
 use crate::rod::state::RodState;
 use nalgebra::{Rotation3, Vector3};
 
+/// Largest rotation of a segment frame in one Newton update [rad]; a longer update is
+/// shortened (the rotations' linearization holds for small turns).
+const MAX_TURN: f64 = 0.25;
+
 /// Why a step failed.
 #[derive(Debug, Clone, PartialEq)]
 pub enum StepFailure {
@@ -178,6 +182,11 @@ impl<'a> Stepper<'a> {
             self.asm
                 .solve(&mut self.delta)
                 .map_err(|e| StepFailure::LinearSolve(e.to_string()))?;
+            let turn = self.delta[nn..].iter().map(|d| d.norm()).fold(0.0, f64::max);
+            if turn > MAX_TURN {
+                let scale = MAX_TURN / turn;
+                self.delta.iter_mut().for_each(|d| *d *= scale);
+            }
             q.update(&self.delta);
             if !q.is_finite() {
                 return Err(StepFailure::NonFinite);

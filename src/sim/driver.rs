@@ -1,8 +1,8 @@
 //! # The drivers shared by both models: the swimming loop and the quasi-static load ramp
 //!
 //! A model supplies a [`Swimmer`] (its time stepper and what can be read off its state); the
-//! driver steps it through the field protocol cycle by cycle, retries a failed step as 2^m
-//! substeps (m = 1 … `max_step_halvings`), records the trajectory and body frames, checks for
+//! driver steps it through the field protocol cycle by cycle, retries a failed or too fast
+//! step as 2^m substeps (m = 1 … `max_step_halvings`), records the trajectory and body frames, checks for
 //! self-contact, tallies the field alignment of the last cycle and classifies the run
 //! ([`crate::sim::metrics`]). What only one model offers (the flow it resolves) hooks in through
 //! a [`SwimObserver`]. Phase order of one step: step (with retries), sample, frame, contact
@@ -32,6 +32,8 @@ pub trait Swimmer {
     fn step(&mut self, dt: f64, b: &Vector3<f64>, retry: bool) -> Result<(), Self::Failure>;
     fn snapshot(&self) -> Self::Snapshot;
     fn restore(&mut self, snapshot: &Self::Snapshot);
+    /// Largest rotation of a material line since `before` [rad].
+    fn turn_since(&self, before: &Self::Snapshot) -> f64;
     /// Forgets the step history, so that the next step is one-step (backward Euler).
     fn reset_history(&mut self);
     /// A step, retries included, has been taken.
@@ -63,37 +65,78 @@ impl<S: ?Sized> SwimObserver<S> for () {}
 pub struct Controls {
     pub steps_per_cycle: usize,
     pub max_step_halvings: usize,
+    /// Largest rotation of a material line in one (sub)step [rad].
+    pub max_turn_per_step: f64,
     pub contact_check_every: usize,
     pub frames_per_cycle: usize,
     pub regimes: Thresholds,
 }
 
-/// One step of `dt` from `t0`, retried as 2^m substeps (m = 1 … `halvings`) from the same
-/// state, without history, after a failure; the state is restored if every retry fails.
+/// One step of `dt` from `t0`, retried as 2^m substeps (m = 1 … `max_step_halvings`) from the
+/// same state, without history, after a failure or when a (sub)step turned a material line by
+/// more than `max_turn_per_step` (a fast transient, such as a reversed field flipping the
+/// film, is resolved in time instead of jumped across). The last level accepts any turn; the
+/// state is restored if every level fails.
 pub fn robust_step<S: Swimmer>(
     s: &mut S,
     drive: &Drive,
     t0: f64,
     dt: f64,
-    halvings: usize,
+    ctl: &Controls,
 ) -> Result<(), S::Failure> {
-    let err = match s.step(dt, &drive.value(t0 + dt), false) {
-        Ok(()) => return Ok(()),
-        Err(e) => e,
-    };
-    let snapshot = s.snapshot();
-    for m in 1..=halvings {
-        s.restore(&snapshot);
-        s.reset_history();
-        let n = 1usize << m;
-        let h = dt / n as f64;
-        if (1..=n).all(|k| s.step(h, &drive.value(t0 + h * k as f64), true).is_ok()) {
+    let start = s.snapshot();
+    let mut first_err = None;
+    for m in 0..=ctl.max_step_halvings {
+        if m > 0 {
+            s.restore(&start);
             s.reset_history();
-            return Ok(());
+        }
+        let n = 1usize << m;
+        let max_turn = if m == ctl.max_step_halvings {
+            f64::INFINITY
+        } else {
+            ctl.max_turn_per_step
+        };
+        match substeps(s, drive, t0, dt / n as f64, n, m > 0, max_turn) {
+            Ok(true) => {
+                if m > 0 {
+                    s.reset_history();
+                }
+                return Ok(());
+            }
+            Ok(false) => {}
+            Err(e) => {
+                first_err.get_or_insert(e);
+            }
         }
     }
-    s.restore(&snapshot);
-    Err(err)
+    s.restore(&start);
+    match first_err {
+        Some(e) => Err(e),
+        // Unreachable: the last level either fails or accepts.
+        None => Ok(()),
+    }
+}
+
+/// `n` steps of `h` from `t0`; false as soon as one turns a material line by more than
+/// `max_turn`.
+fn substeps<S: Swimmer>(
+    s: &mut S,
+    drive: &Drive,
+    t0: f64,
+    h: f64,
+    n: usize,
+    retry: bool,
+    max_turn: f64,
+) -> Result<bool, S::Failure> {
+    for k in 1..=n {
+        let before = s.snapshot();
+        s.step(h, &drive.value(t0 + h * k as f64), retry)?;
+        if s.turn_since(&before) > max_turn {
+            return Ok(false);
+        }
+    }
+    Ok(true)
 }
 
 /// Swims `design` with `swimmer` under its field protocol for `run.cycles` cycles.
@@ -128,7 +171,7 @@ pub fn swim<S: Swimmer>(
         for i in 0..n {
             let t0 = (cycle * n + i) as f64 * dt;
             let t = t0 + dt;
-            if let Err(e) = robust_step(swimmer, &drive, t0, dt, ctl.max_step_halvings) {
+            if let Err(e) = robust_step(swimmer, &drive, t0, dt, ctl) {
                 tally.diverged((cycle + 1, t), format!("{e:?}"));
                 break 'cycles;
             }

@@ -3,6 +3,7 @@
 //! Every command (simulate, deform, resistance, and later sweep, stability, optimize, verify)
 //! talks to a [`Simulator`], so it can run on either model and compare them.
 pub mod driver;
+pub mod imperfection;
 pub mod metrics;
 pub mod report;
 pub mod surface;
@@ -14,6 +15,7 @@ use crate::numerics::parallel::{Par, all_threads};
 use nalgebra::{Matrix6, Rotation3, Vector3};
 use serde::{Deserialize, Serialize};
 
+pub use imperfection::Imperfection;
 pub use metrics::{SwimMetrics, Tally, classify};
 pub use report::run_summary;
 pub use surface::Surface;
