@@ -154,6 +154,7 @@ fn magnetically_turned_rigid_helix_swims_at_the_force_free_speed_and_reverses_ex
         swing_direction: None,
         half_angle_deg: None,
         bias_mt: None,
+        phase_deg: None,
     };
     let omega = 2.0 * std::f64::consts::PI;
     let orientations = 36;

@@ -43,6 +43,10 @@ pub struct FieldSpec {
     /// Constant bias field added to the drive [mT].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bias_mt: Option<[f64; 3]>,
+    /// Phase of the drive [deg] in [−360, 360]: B(t) is the protocol's value at ωt + phase
+    /// (180 delays an oscillation by half a period; the symmetry tests use it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase_deg: Option<f64>,
 }
 
 /// A unit vector perpendicular to `a` (the component of `hint` or of the least aligned basis
@@ -62,6 +66,9 @@ impl FieldSpec {
         check_range("field.amplitude_mt", self.amplitude_mt, 0.0, 1e4, true)?;
         check_range("field.frequency_hz", self.frequency_hz, 1e-6, 1e6, true)?;
         let a = direction(self.axis, "field.axis")?;
+        if let Some(p) = self.phase_deg {
+            check_range("field.phase_deg", p, -360.0, 360.0, true)?;
+        }
         if let Some(b) = self.bias_mt {
             for (k, c) in b.iter().enumerate() {
                 check_range(&format!("field.bias_mt[{k}]"), *c, -1e4, 1e4, true)?;
@@ -131,7 +138,8 @@ impl FieldSpec {
     /// B(t) [T]. Call [`FieldSpec::validate`] first.
     pub fn value(&self, t: f64) -> Vector3<f64> {
         let b0 = self.amplitude_mt * 1e-3;
-        let wt = 2.0 * std::f64::consts::PI * self.frequency_hz * t;
+        let wt = 2.0 * std::f64::consts::PI * self.frequency_hz * t
+            + self.phase_deg.unwrap_or(0.0).to_radians();
         let a = unit_vector(self.axis).unwrap_or_default();
         let drive = match self.kind {
             FieldKind::Rotating => {
@@ -166,6 +174,7 @@ mod tests {
             swing_direction: None,
             half_angle_deg: None,
             bias_mt: None,
+            phase_deg: None,
         }
     }
 
@@ -179,6 +188,30 @@ mod tests {
         assert!(b0.cross(&b1).x > 0.0);
         let r = f.reversed();
         assert!(r.value(0.05).z < 0.0);
+    }
+
+    /// A phase of 180° is the protocol half a period later, for every kind.
+    #[test]
+    fn half_turn_phase_is_a_half_period_delay() {
+        for kind in [
+            FieldKind::Rotating,
+            FieldKind::DirectedOscillation,
+            FieldKind::Oscillating,
+        ] {
+            let f = FieldSpec {
+                kind,
+                swing_direction: Some([0.0, 0.0, 1.0]),
+                half_angle_deg: Some(45.0),
+                ..rotating(1)
+            };
+            let delayed = FieldSpec {
+                phase_deg: Some(180.0),
+                ..f.clone()
+            };
+            for t in [0.0, 0.013, 0.07] {
+                assert!((delayed.value(t) - f.value(t + 0.1)).norm() < 1e-15);
+            }
+        }
     }
 
     #[test]
