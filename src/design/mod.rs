@@ -176,6 +176,22 @@ pub struct Material {
     /// Where the numbers come from.
     #[serde(default)]
     pub source: String,
+    /// Parts of the outline cast of another elastomer (the finger's central flap of pure
+    /// Ecoflex), each with its own Young's modulus; the rest is the composite above.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub parts: Vec<PartMaterial>,
+}
+
+/// A part of the outline cast of another elastomer ([[material.parts]]).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PartMaterial {
+    pub part: Part,
+    /// Young's modulus E of that part [kPa] (same Poisson's ratio).
+    pub youngs_modulus_kpa: f64,
+    /// Where the number comes from.
+    #[serde(default)]
+    pub source: String,
 }
 
 /// Surrounding Newtonian fluid, usually merged from a preset in models/fluids.
@@ -210,6 +226,15 @@ impl Design {
     /// Shear modulus G = E / (2 (1 + ν)) [Pa].
     pub fn shear_modulus(&self) -> f64 {
         self.youngs_modulus() / (2.0 * (1.0 + self.material.poisson_ratio))
+    }
+    /// Young's modulus of `part` over that of the composite (1 unless [[material.parts]]
+    /// lists it).
+    pub fn stiffness_of(&self, part: Part) -> f64 {
+        self.material
+            .parts
+            .iter()
+            .find(|p| p.part == part)
+            .map_or(1.0, |p| p.youngs_modulus_kpa / self.material.youngs_modulus_kpa)
     }
     /// Viscosity μ [Pa·s].
     pub fn viscosity(&self) -> f64 {
@@ -285,6 +310,25 @@ impl Design {
             true,
         )?;
         check_range("material.poisson_ratio", m.poisson_ratio, -1.0, 0.5, false)?;
+        for (k, p) in m.parts.iter().enumerate() {
+            let field = format!("material.parts[{k}]");
+            check_range(
+                &format!("{field}.youngs_modulus_kpa"),
+                p.youngs_modulus_kpa,
+                1e-3,
+                1e9,
+                true,
+            )?;
+            if p.part != Part::Base && self.geometry.outline != Outline::Finger {
+                return Err(InputError::invalid(
+                    &format!("{field}.part"),
+                    "only the finger outline has parts other than base",
+                ));
+            }
+            if m.parts[..k].iter().any(|q| q.part == p.part) {
+                return Err(InputError::invalid(&format!("{field}.part"), "listed twice"));
+            }
+        }
         check_range(
             "material.remanent_magnetization_ka_per_m",
             m.remanent_magnetization_ka_per_m,

@@ -107,11 +107,12 @@ impl Builder<'_> {
         part: Part,
     ) -> (usize, usize, usize, usize) {
         let d = self.design;
+        let stiffness = d.stiffness_of(part);
         let (len, h, e, g) = (
             d.length(),
             d.thickness(),
-            d.youngs_modulus(),
-            d.shear_modulus(),
+            d.youngs_modulus() * stiffness,
+            d.shear_modulus() * stiffness,
         );
         let mr = d.remanent_magnetization();
         let first_node = self.body.nodes.len();

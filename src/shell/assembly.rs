@@ -166,7 +166,8 @@ impl ShellAssembly {
             let x0 = tri.map(|i| mesh.nodes[i]);
             let xt = tri.map(|i| x[i]);
             let slots = self.tri_slots[t];
-            self.add(*tri, &slots, &element::membrane(&x0, &xt, mat));
+            let mt = mat.stiffer(mesh.stiffness[t]);
+            self.add(*tri, &slots, &element::membrane(&x0, &xt, &mt));
             let m = mesh.magnetization[t];
             if m.norm_squared() > 0.0 {
                 self.add(
@@ -186,7 +187,12 @@ impl ShellAssembly {
                     self.add(
                         p,
                         &slots,
-                        &element::shape_operator_bending(&x0, &xp, interior, mat),
+                        &element::shape_operator_bending(
+                            &x0,
+                            &xp,
+                            interior,
+                            &mat.stiffer(mesh.stiffness[k]),
+                        ),
                     );
                 }
             }
@@ -195,7 +201,8 @@ impl ShellAssembly {
                     let x0 = h.map(|i| mesh.nodes[i]);
                     let xh = h.map(|i| x[i]);
                     let slots = self.hinge_slots[k];
-                    self.add(*h, &slots, &element::hinge_bending(&x0, &xh, mat));
+                    let mh = mat.stiffer(mesh.hinge_stiffness[k]);
+                    self.add(*h, &slots, &element::hinge_bending(&x0, &xh, &mh));
                 }
             }
         }
@@ -216,7 +223,9 @@ impl ShellAssembly {
         mesh.triangles
             .iter()
             .zip(&self.patches)
-            .map(|(tri, (p, interior))| {
+            .zip(&mesh.stiffness)
+            .map(|((tri, (p, interior)), &stiffness)| {
+                let mat = &mat.stiffer(stiffness);
                 let membrane =
                     element::membrane(&tri.map(|i| mesh.nodes[i]), &tri.map(|i| x[i]), mat).energy;
                 let bending = match self.bending {

@@ -38,6 +38,14 @@ pub struct ShellMaterial {
 }
 
 impl ShellMaterial {
+    /// The same film with Young's modulus scaled by `factor` (a part of another elastomer).
+    pub fn stiffer(&self, factor: f64) -> Self {
+        ShellMaterial {
+            youngs_modulus: self.youngs_modulus * factor,
+            ..*self
+        }
+    }
+
     /// Plate bending stiffness D = E h³ / (12 (1 − ν²)) [N m].
     pub fn bending_stiffness(&self) -> f64 {
         self.youngs_modulus * self.thickness.powi(3) / (12.0 * (1.0 - self.poisson_ratio.powi(2)))

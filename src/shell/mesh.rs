@@ -78,6 +78,10 @@ pub struct ShellMesh {
     /// (b, a, d) (c and d the opposite vertices; orientation consistent so that the triangle
     /// containing c lists a before b counter-clockwise).
     pub hinges: Vec<[usize; 4]>,
+    /// Young's modulus of each triangle over the composite's ([`Design::stiffness_of`]).
+    pub stiffness: Vec<f64>,
+    /// The same for each hinge: the mean of its two triangles'.
+    pub hinge_stiffness: Vec<f64>,
     /// Film thickness h [m].
     pub thickness: f64,
 }
@@ -322,8 +326,15 @@ impl Flat {
                 mean_magnetization(&design.magnetization, t.map(|i| self.nodes[i]), part, l, mr)
             })
             .collect();
+        let stiffness: Vec<f64> = self.parts.iter().map(|&p| design.stiffness_of(p)).collect();
+        let (hinges, pairs) = hinges(&self.triangles);
         ShellMesh {
-            hinges: hinges(&self.triangles),
+            hinge_stiffness: pairs
+                .iter()
+                .map(|&[s, t]| 0.5 * (stiffness[s] + stiffness[t]))
+                .collect(),
+            stiffness,
+            hinges,
             nodes: self
                 .nodes
                 .iter()
@@ -434,24 +445,30 @@ fn mean_magnetization(
     sum / weight
 }
 
-/// Interior edges as hinges, in the order their second triangle appears.
-fn hinges(triangles: &[[usize; 3]]) -> Vec<[usize; 4]> {
-    // Directed edge (a, b) of a triangle seen once so far -> its opposite vertex.
-    let mut open: HashMap<(usize, usize), usize> = HashMap::with_capacity(2 * triangles.len());
+/// Interior edges as hinges, in the order their second triangle appears, with the two
+/// triangles of each.
+fn hinges(triangles: &[[usize; 3]]) -> (Vec<[usize; 4]>, Vec<[usize; 2]>) {
+    // Directed edge (a, b) of a triangle seen once so far -> its opposite vertex and triangle.
+    let mut open: HashMap<(usize, usize), (usize, usize)> =
+        HashMap::with_capacity(2 * triangles.len());
     let mut hinges = Vec::with_capacity(3 * triangles.len() / 2);
-    for t in triangles {
+    let mut pairs = Vec::with_capacity(3 * triangles.len() / 2);
+    for (ti, t) in triangles.iter().enumerate() {
         for k in 0..3 {
             let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
             match open.remove(&(b, a)) {
                 // The earlier triangle (b, a, d) lists b before a.
-                Some(d) => hinges.push([b, a, d, c]),
+                Some((d, earlier)) => {
+                    hinges.push([b, a, d, c]);
+                    pairs.push([earlier, ti]);
+                }
                 None => {
-                    open.insert((a, b), c);
+                    open.insert((a, b), (c, ti));
                 }
             }
         }
     }
-    hinges
+    (hinges, pairs)
 }
 
 // ---------------------------------------------------------------------------------------------
