@@ -2,17 +2,22 @@
 //! run with a small magnetization tilt leaves its symmetric state only as fast as the physics'
 //! own instability grows, and by an amount set by the tilt's size, not by its presence.
 mod common;
-use magswim::sim::{Imperfection, RunOptions, Simulator};
+use magswim::sim::{Imperfection, RunOptions, SimOutcome, SimStatus, Simulator};
 
 /// blpc of each of `cycles` cycles of the carangiform at its paper point (Mn 526, Fn 5) with a
 /// tilt of `tilt_deg`.
 fn carangiform(tilt_deg: f64, cycles: usize) -> Vec<f64> {
+    swim("designs/carangiform.toml", 526.0, tilt_deg, cycles).metrics.per_cycle_blpc
+}
+
+/// `cycles` cycles of a design at (Mn, Fn 5) with a tilt of `tilt_deg`.
+fn swim(design: &str, mn: f64, tilt_deg: f64, cycles: usize) -> SimOutcome {
     let mut model = common::surrogate(&[]);
     model.imperfection.magnetization_tilt_deg = tilt_deg;
-    let mut d = common::design("designs/carangiform.toml", &[]);
-    d.set_mn(526.0).unwrap();
+    let mut d = common::design(design, &[]);
+    d.set_mn(mn).unwrap();
     d.set_fn(5.0).unwrap();
-    let out = model
+    model
         .simulate(
             &d,
             &RunOptions {
@@ -20,8 +25,7 @@ fn carangiform(tilt_deg: f64, cycles: usize) -> Vec<f64> {
                 ..Default::default()
             },
         )
-        .unwrap();
-    out.metrics.per_cycle_blpc
+        .unwrap()
 }
 
 /// The carangiform is mirror-symmetric (y → −y); a tilt breaks the mirror and excites a roll
@@ -60,4 +64,26 @@ fn no_tilt_is_the_perfect_design() {
     assert_eq!(Imperfection::none().apply(&d), d);
     let perfect = carangiform(0.0, 8);
     assert!((perfect[7] - perfect[4]).abs() < 1e-12, "{perfect:?}");
+}
+
+/// Two tilts an order of magnitude apart give the same steady blpc within the steady tolerance
+/// (models/regimes.toml: 0.002 or 2 %) on the swimmers that settle: the carangiform in its first
+/// ten cycles and the finger-shaped film at Mn 250 (seen: equal to 1e-5).
+#[test]
+fn steady_blpc_does_not_depend_on_the_tilt_size() {
+    for (design, mn, cycles) in [
+        ("designs/carangiform.toml", 526.0, 10),
+        ("designs/finger-shaped.toml", 250.0, 6),
+    ] {
+        let (a, b) = (swim(design, mn, 0.1, cycles), swim(design, mn, 0.01, cycles));
+        assert_eq!(a.status, SimStatus::Steady, "{design}");
+        assert_eq!(b.status, SimStatus::Steady, "{design}");
+        let tol = 0.002_f64.max(0.02 * a.metrics.blpc.abs());
+        assert!(
+            (a.metrics.blpc - b.metrics.blpc).abs() < tol,
+            "{design}: {} {}",
+            a.metrics.blpc,
+            b.metrics.blpc
+        );
+    }
 }
