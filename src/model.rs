@@ -9,8 +9,8 @@ use crate::io::design_file::{load_settings, with_number};
 use crate::params::MODEL_PREFIXES;
 use crate::rod::RodModel;
 use crate::settings::Validate;
-use crate::sim::metrics::Thresholds;
 use crate::sim::Imperfection;
+use crate::sim::metrics::Thresholds;
 use crate::sim::{DeformOutcome, DeformRequest, RunOptions, SimError, SimOutcome, Simulator};
 use nalgebra::Matrix6;
 use serde::{Deserialize, Serialize};
@@ -86,8 +86,7 @@ impl RodModel {
         sets: &[String],
         sources: &mut Vec<PathBuf>,
     ) -> Result<Self, InputError> {
-        let (settings, regimes, imperfection) =
-            read_with_shared("surrogate", near, sets, sources)?;
+        let (settings, regimes, imperfection) = read_with_shared("surrogate", near, sets, sources)?;
         Ok(RodModel {
             settings,
             regimes,
@@ -163,8 +162,13 @@ impl Model {
         }
         let imperfection_sets = prefixed(sets, "imperfection.");
         if !imperfection_sets.is_empty() {
-            *model.imperfection_mut() =
-                read("imperfection.toml", "imperfection", near, &imperfection_sets, sources)?;
+            *model.imperfection_mut() = read(
+                "imperfection.toml",
+                "imperfection",
+                near,
+                &imperfection_sets,
+                sources,
+            )?;
         }
         Ok(model)
     }

@@ -7,7 +7,9 @@ use magswim::sim::{Imperfection, RunOptions, SimOutcome, SimStatus, Simulator};
 /// blpc of each of `cycles` cycles of the carangiform at its paper point (Mn 526, Fn 5) with a
 /// tilt of `tilt_deg`.
 fn carangiform(tilt_deg: f64, cycles: usize) -> Vec<f64> {
-    swim("designs/carangiform.toml", 526.0, tilt_deg, cycles).metrics.per_cycle_blpc
+    swim("designs/carangiform.toml", 526.0, tilt_deg, cycles)
+        .metrics
+        .per_cycle_blpc
 }
 
 /// `cycles` cycles of a design at (Mn, Fn 5) with a tilt of `tilt_deg`.
@@ -48,7 +50,10 @@ fn blpc_change_is_quadratic_in_the_tilt_and_grows_geometrically() {
     let (small, large) = (change(0.01), change(0.1));
     for k in 3..cycles {
         let ratio = large[k] / small[k];
-        assert!((ratio / 100.0 - 1.0).abs() < 0.05, "cycle {k}: ratio {ratio}");
+        assert!(
+            (ratio / 100.0 - 1.0).abs() < 0.05,
+            "cycle {k}: ratio {ratio}"
+        );
     }
     let growth = |c: &[f64]| c[cycles - 1] / c[cycles - 2];
     let (gs, gl) = (growth(&small), growth(&large));
@@ -75,7 +80,10 @@ fn steady_blpc_does_not_depend_on_the_tilt_size() {
         ("designs/carangiform.toml", 526.0, 10),
         ("designs/finger-shaped.toml", 250.0, 6),
     ] {
-        let (a, b) = (swim(design, mn, 0.1, cycles), swim(design, mn, 0.01, cycles));
+        let (a, b) = (
+            swim(design, mn, 0.1, cycles),
+            swim(design, mn, 0.01, cycles),
+        );
         assert_eq!(a.status, SimStatus::Steady, "{design}");
         assert_eq!(b.status, SimStatus::Steady, "{design}");
         let tol = 0.002_f64.max(0.02 * a.metrics.blpc.abs());

@@ -47,7 +47,11 @@ fn half_period_delay_mirrors_the_motion_on_both_models() {
         rod.simulate(&a, &runs(4)).unwrap(),
         rod.simulate(&b, &runs(4)).unwrap(),
     );
-    assert!(p.metrics.blpc.abs() > 1e-4, "the run must move: {:?}", p.metrics);
+    assert!(
+        p.metrics.blpc.abs() > 1e-4,
+        "the run must move: {:?}",
+        p.metrics
+    );
     let (p0, q0) = (p.trajectory[0].centroid, q.trajectory[0].centroid);
     for (s, t) in p.trajectory.iter().zip(&q.trajectory) {
         assert!(((s.centroid[0] - p0[0]) + (t.centroid[0] - q0[0])).abs() < 1e-9 * l);
@@ -63,8 +67,17 @@ fn half_period_delay_mirrors_the_motion_on_both_models() {
         full.simulate(&a, &runs(2)).unwrap(),
         full.simulate(&b, &runs(2)).unwrap(),
     );
-    assert!(p.metrics.blpc.abs() > 1e-4, "the run must move: {:?}", p.metrics);
-    for (u, v) in p.metrics.per_cycle_blpc.iter().zip(&q.metrics.per_cycle_blpc) {
+    assert!(
+        p.metrics.blpc.abs() > 1e-4,
+        "the run must move: {:?}",
+        p.metrics
+    );
+    for (u, v) in p
+        .metrics
+        .per_cycle_blpc
+        .iter()
+        .zip(&q.metrics.per_cycle_blpc)
+    {
         assert!((u + v).abs() < 1e-9, "{u} {v}");
     }
 }
@@ -79,5 +92,8 @@ fn symmetric_reading_does_not_swim() {
         .unwrap();
     let c = &out.metrics.per_cycle_blpc;
     assert_eq!(out.status, SimStatus::Floppy);
-    assert!(c[29].abs() < 0.25 * c[2].abs() && c[29].abs() < 1e-4, "{c:?}");
+    assert!(
+        c[29].abs() < 0.25 * c[2].abs() && c[29].abs() < 1e-4,
+        "{c:?}"
+    );
 }

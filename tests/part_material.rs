@@ -43,13 +43,19 @@ fn every_part_stiffer_is_a_stiffer_film() {
     let rod = common::surrogate(&[]);
     let full = FullModel::load(
         Some(&common::repo("designs/x.toml")),
-        &["steps_per_cycle=20".into(), "element_size_over_l=0.1".into()],
+        &[
+            "steps_per_cycle=20".into(),
+            "element_size_over_l=0.1".into(),
+        ],
     )
     .unwrap();
     for (m, cycles) in [(&rod as &dyn Simulator, 3), (&full, 1)] {
         let (a, b) = (run(m, &parts, cycles), run(m, &stiff, cycles));
         let soft = run(m, &d, cycles);
-        assert!((a[cycles - 1] - soft[cycles - 1]).abs() > 1e-4, "{a:?} {soft:?}");
+        assert!(
+            (a[cycles - 1] - soft[cycles - 1]).abs() > 1e-4,
+            "{a:?} {soft:?}"
+        );
         for (x, y) in a.iter().zip(&b) {
             assert!((x - y).abs() < 1e-12, "{} {a:?} {b:?}", m.name());
         }
@@ -69,5 +75,8 @@ fn bad_part_materials_are_refused() {
     let mut twice = every_part(&f, 55.0);
     twice.material.parts[1].part = Part::Base;
     let e = twice.validate().unwrap_err().to_string();
-    assert!(e.contains("material.parts[1].part") && e.contains("twice"), "{e}");
+    assert!(
+        e.contains("material.parts[1].part") && e.contains("twice"),
+        "{e}"
+    );
 }

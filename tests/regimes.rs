@@ -84,7 +84,10 @@ fn reversed_field_and_body_swim_mirrored() {
     let run = |d: &magswim::design::Design, turn: f64| {
         let options = RunOptions {
             cycles: 4,
-            initial_rotation: nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), turn),
+            initial_rotation: nalgebra::Rotation3::from_axis_angle(
+                &nalgebra::Vector3::z_axis(),
+                turn,
+            ),
             ..Default::default()
         };
         model.simulate(d, &options).unwrap().metrics.per_cycle_blpc

@@ -215,15 +215,18 @@ fn pure_moment_rolls_a_circular_arc() {
 
 /// The hard-magnetic cantilever on the shell against the elastica and the rod (ν = 0, so the
 /// plate's D W equals the rod's E I; with ν ≠ 0 a strip in cylindrical bending is stiffer by
-/// 1/(1 − ν²)), at φ = 90°, q = 1, 2, 5; within 2 % of L.
+/// 1/(1 − ν²)), at φ = 45°, 90°, 135° and q = 1, 2, 5. At the default element size the tip is
+/// within 0.5 % of the elastica (seen 0.14–0.21 % low; 2–7 % low before the clamped elements
+/// straddled the clamp); at half the element size the error falls at least 3× (seen 4×,
+/// second order); the rod (48 segments) agrees within 2e-2 L.
 #[test]
 fn magnetic_cantilever_matches_elastica_and_rod() {
     let d = common::design("tests/data/strip.toml", &["material.poisson_ratio=0.0"]);
-    let full = magswim::fsi::FullModel::load(
-        Some(&common::repo("designs/x.toml")),
-        &["element_size_over_l=0.025".to_string()],
-    )
-    .unwrap();
+    let full = |sets: &[&str]| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        magswim::fsi::FullModel::load(Some(&common::repo("designs/x.toml")), &sets).unwrap()
+    };
+    let (default, fine) = (full(&[]), full(&["element_size_over_l=0.023"]));
     let rod = common::surrogate(&["segments_per_length=48"]);
     let (e, h, l, m) = (
         d.youngs_modulus(),
@@ -231,29 +234,38 @@ fn magnetic_cantilever_matches_elastica_and_rod() {
         d.length(),
         d.magnetization_magnitude(),
     );
-    for q in [1.0, 2.0, 5.0] {
-        let field_mt = q * e * h * h / (12.0 * m * l * l) * 1e3;
-        let req = DeformRequest {
-            field_mt,
-            angle_deg: 90.0,
-            clamp: Clamp::S0,
-        };
-        let shell = full.deform(&d, &req).unwrap();
-        let rod = rod.deform(&d, &req).unwrap();
-        let exact = magnetic_elastica(q, std::f64::consts::FRAC_PI_2).unwrap();
-        assert_eq!(shell.status, "converged");
-        assert!(
-            (shell.tip_z_over_l - exact.y_over_l).abs() < 0.02,
-            "q = {q}: shell {} vs elastica {}",
-            shell.tip_z_over_l,
-            exact.y_over_l
-        );
-        assert!(
-            (shell.tip_z_over_l - rod.tip_z_over_l).abs() < 0.02,
-            "q = {q}: shell {} vs rod {}",
-            shell.tip_z_over_l,
-            rod.tip_z_over_l
-        );
+    for phi in [45.0_f64, 90.0, 135.0] {
+        for q in [1.0, 2.0, 5.0] {
+            let field_mt = q * e * h * h / (12.0 * m * l * l) * 1e3;
+            let req = DeformRequest {
+                field_mt,
+                angle_deg: phi,
+                clamp: Clamp::S0,
+            };
+            let shell = default.deform(&d, &req).unwrap();
+            let exact = magnetic_elastica(q, phi.to_radians()).unwrap().y_over_l;
+            assert_eq!(shell.status, "converged");
+            let error = shell.tip_z_over_l / exact - 1.0;
+            assert!(
+                error.abs() < 5e-3,
+                "φ = {phi}, q = {q}: shell {} vs elastica {exact}",
+                shell.tip_z_over_l
+            );
+            if phi == 90.0 {
+                let finer = fine.deform(&d, &req).unwrap().tip_z_over_l / exact - 1.0;
+                assert!(
+                    finer.abs() * 3.0 < error.abs(),
+                    "q = {q}: errors {error:.2e}, {finer:.2e}"
+                );
+                let rod = rod.deform(&d, &req).unwrap();
+                assert!(
+                    (shell.tip_z_over_l - rod.tip_z_over_l).abs() < 0.02,
+                    "q = {q}: shell {} vs rod {}",
+                    shell.tip_z_over_l,
+                    rod.tip_z_over_l
+                );
+            }
+        }
     }
 }
 

@@ -234,7 +234,9 @@ impl Design {
             .parts
             .iter()
             .find(|p| p.part == part)
-            .map_or(1.0, |p| p.youngs_modulus_kpa / self.material.youngs_modulus_kpa)
+            .map_or(1.0, |p| {
+                p.youngs_modulus_kpa / self.material.youngs_modulus_kpa
+            })
     }
     /// Viscosity μ [Pa·s].
     pub fn viscosity(&self) -> f64 {
@@ -326,7 +328,10 @@ impl Design {
                 ));
             }
             if m.parts[..k].iter().any(|q| q.part == p.part) {
-                return Err(InputError::invalid(&format!("{field}.part"), "listed twice"));
+                return Err(InputError::invalid(
+                    &format!("{field}.part"),
+                    "listed twice",
+                ));
             }
         }
         check_range(

@@ -8,10 +8,10 @@ use crate::shell::assembly::ShellAssembly;
 use crate::shell::element::ShellMaterial;
 use crate::shell::mesh::{ShellMesh, mesh_design};
 use crate::shell::statics::solve_static;
+use crate::sim::Imperfection;
 use crate::sim::Surface;
 use crate::sim::driver::load_ramp;
 use crate::sim::metrics::Thresholds;
-use crate::sim::Imperfection;
 use crate::sim::{
     Clamp, DeformOutcome, DeformRequest, DeformStatus, RunOptions, SimError, SimOutcome, Simulator,
 };
@@ -107,7 +107,6 @@ impl Simulator for FullModel {
     }
 
     fn deform(&self, design: &Design, req: &DeformRequest) -> Result<DeformOutcome, SimError> {
-        let mesh = self.mesh(design)?;
         let mat = ShellMaterial {
             youngs_modulus: design.youngs_modulus(),
             poisson_ratio: design.material.poisson_ratio,
@@ -118,6 +117,7 @@ impl Simulator for FullModel {
             Clamp::S0 => (0.0, l, 1.0),
             Clamp::S1 => (l, 0.0, -1.0),
         };
+        let mesh = self.mesh(design)?.straddling_clamp(design, x_clamp);
         let mut asm = ShellAssembly::new(&mesh).map_err(|e| SimError::Setup(e.to_string()))?;
         asm.bending = self.settings.bending;
         // Distinct reference x of the nodes, ordered from the clamp to the tip.

@@ -8,10 +8,10 @@ use crate::rod::settings::RodSettings;
 use crate::rod::state::RodState;
 use crate::rod::statics::solve_static;
 use crate::rod::stepper::{StepFailure, Stepper};
+use crate::sim::Imperfection;
 use crate::sim::Surface;
 use crate::sim::driver::{Controls, Swimmer, Work, load_ramp, swim};
 use crate::sim::metrics::Thresholds;
-use crate::sim::Imperfection;
 use crate::sim::{
     Clamp, DeformOutcome, DeformRequest, DeformStatus, RunOptions, SimError, SimOutcome, Simulator,
 };

@@ -182,7 +182,10 @@ impl<'a> Stepper<'a> {
             self.asm
                 .solve(&mut self.delta)
                 .map_err(|e| StepFailure::LinearSolve(e.to_string()))?;
-            let turn = self.delta[nn..].iter().map(|d| d.norm()).fold(0.0, f64::max);
+            let turn = self.delta[nn..]
+                .iter()
+                .map(|d| d.norm())
+                .fold(0.0, f64::max);
             if turn > MAX_TURN {
                 let scale = MAX_TURN / turn;
                 self.delta.iter_mut().for_each(|d| *d *= scale);

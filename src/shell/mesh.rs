@@ -170,6 +170,41 @@ pub fn mesh_design(design: &Design, element_size: f64) -> Result<ShellMesh, Mesh
 }
 
 impl ShellMesh {
+    /// The mesh of a cantilever clamped at x = `x_clamp` (0 or L) by its first two columns of
+    /// nodes: stretched along x so that the clamped column of elements straddles the clamp,
+    /// from h/2 beyond it to h/2 inside (h its width). A rotation-free shell's slope is fixed
+    /// over the clamped elements, so its discrete root is their middle: here the clamp itself,
+    /// and the free length is L (not L − h/2, an error of first order in h). The part beyond
+    /// the clamp carries the magnetization at the clamp (it is held, so it does no work).
+    pub fn straddling_clamp(&self, design: &Design, x_clamp: f64) -> ShellMesh {
+        let l = design.length();
+        let mut d: Vec<f64> = self.nodes.iter().map(|p| (p.x - x_clamp).abs()).collect();
+        let mut cols = d.clone();
+        cols.sort_by(f64::total_cmp);
+        cols.dedup_by(|a, b| (*a - *b).abs() < 1e-9 * l);
+        let h = cols.get(1).copied().unwrap_or(0.0);
+        let sign = if x_clamp < 0.5 * l { 1.0 } else { -1.0 };
+        let stretch = (l + 0.5 * h) / l;
+        d.iter_mut().for_each(|d| *d = *d * stretch - 0.5 * h);
+        let mut mesh = self.clone();
+        for (p, d) in mesh.nodes.iter_mut().zip(&d) {
+            p.x = x_clamp + sign * d;
+        }
+        let mr = design.remanent_magnetization();
+        mesh.magnetization = mesh
+            .triangles
+            .iter()
+            .zip(&mesh.parts)
+            .map(|(t, &part)| {
+                let corners = t.map(|i| {
+                    let p = mesh.nodes[i];
+                    Vector2::new(p.x.clamp(0.0, l), p.y)
+                });
+                mean_magnetization(&design.magnetization, corners, part, l, mr)
+            })
+            .collect();
+        mesh
+    }
     /// Total reference area [m²].
     pub fn area(&self) -> f64 {
         (0..self.triangles.len())
