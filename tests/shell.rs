@@ -215,8 +215,8 @@ fn pure_moment_rolls_a_circular_arc() {
 
 /// The hard-magnetic cantilever on the shell against the elastica and the rod (ν = 0, so the
 /// plate's D W equals the rod's E I; with ν ≠ 0 a strip in cylindrical bending is stiffer by
-/// 1/(1 − ν²)), at φ = 45°, 90°, 135° and q = 1, 2, 5. At the default element size the tip is
-/// within 0.5 % of the elastica (seen 0.14–0.21 % low; 2–7 % low before the clamped elements
+/// 1/(1 − ν²)), at φ = 45°, 90°, 135° and q = 0.5 to 10. At the default element size the tip
+/// is within 0.5 % of the elastica (seen 0.14–0.21 % low; 2–7 % low before the clamped elements
 /// straddled the clamp); at half the element size the error falls at least 3× (seen 4×,
 /// second order); the rod (48 segments) agrees within 2e-2 L.
 #[test]
@@ -235,7 +235,7 @@ fn magnetic_cantilever_matches_elastica_and_rod() {
         d.magnetization_magnitude(),
     );
     for phi in [45.0_f64, 90.0, 135.0] {
-        for q in [1.0, 2.0, 5.0] {
+        for q in [0.5, 1.0, 2.0, 5.0, 10.0] {
             let field_mt = q * e * h * h / (12.0 * m * l * l) * 1e3;
             let req = DeformRequest {
                 field_mt,
