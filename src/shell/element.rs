@@ -112,35 +112,80 @@ fn pull_back<const U: usize, const N: usize>(
     }
 }
 
-/// St Venant–Kirchhoff constant-strain membrane triangle in plane stress.
+/// q − ln(1 + q), without the cancellation of the two at small q.
+fn x_minus_ln_1p(q: f64) -> f64 {
+    if q.abs() < 1e-2 {
+        // q²/2 − q³/3 + q⁴/4 − …, to below round-off at |q| < 1e-2.
+        let term = |k: i32| (-1.0_f64).powi(k) / k as f64;
+        (2..12).rev().fold(0.0, |acc, k| q * (acc + term(k))) * q
+    } else {
+        q - q.ln_1p()
+    }
+}
+
+/// Compressible neo-Hookean constant-strain membrane triangle (plane-stress Lamé constants).
 ///
-/// U = A₀h [(λ̂/2)(tr E)² + μ tr E²], E = ½(FᵀF − I), λ̂ = Eν/(1−ν²), μ = E/(2(1+ν)); with the
-/// second Piola–Kirchhoff stress S = λ̂ tr E I + 2μE and fᵢ = F∇Nᵢ:
-/// ∇ᵢU = V F S ∇Nᵢ,
-/// ∂²U/∂xᵢ∂xⱼ = V [(∇Nᵢ·S∇Nⱼ) I + λ̂ fᵢfⱼᵀ + μ fⱼfᵢᵀ + μ (∇Nᵢ·∇Nⱼ) FFᵀ]  (exact), V = A₀h.
+/// U = A₀h [(μ/2)(I₁ − 2) − μ ln J + (λ̂/2)(ln J)²], with I₁ = tr FᵀF, J the area stretch,
+/// λ̂ = Eν/(1−ν²) and μ = E/(2(1+ν)). For small strain it is the St Venant–Kirchhoff membrane
+/// (λ̂/2)(tr E)² + μ tr E², E = ½(FᵀF − I); unlike it, it stiffens in compression and its
+/// energy grows without bound as a triangle's area goes to zero, so an elastomer film under
+/// strong compression buckles out of plane instead of crushing its elements (St Venant–Kirchhoff
+/// softens beyond a stretch of 1/√3 and lets a triangle collapse). Exact gradient and Hessian:
+/// with fᵢ = F∇Nᵢ, J = |a|/2A₀, a = (x₁ − x₀) × (x₂ − x₀), wᵢ = x_{i+1} − x_{i+2}:
+/// ∇ᵢJ = (wᵢ × â)/2A₀, ∇ᵢU = V [μ fᵢ + ψ_J ∇ᵢJ],
+/// ∂²U/∂xᵢ∂xⱼ = V [μ (∇Nᵢ·∇Nⱼ) I + ψ_JJ ∇ᵢJ ∇ⱼJᵀ + ψ_J ∂²J/∂xᵢ∂xⱼ], V = A₀h,
+/// ψ_J = (λ̂ ln J − μ)/J, ψ_JJ = (μ + λ̂ − λ̂ ln J)/J².
 pub fn membrane(x0: &[Vector3<f64>; 3], x: &[Vector3<f64>; 3], mat: &ShellMaterial) -> Local<3> {
     let r = Reference::new(x0);
     let (lambda, mu) = mat.plane_stress_lame();
     let vol = r.area * mat.thickness;
     let g = &r.shape_grad;
     let f: Matrix3<f64> = x.iter().zip(g).map(|(xi, gi)| xi * gi.transpose()).sum();
-    // Identity on the reference plane.
+    let a = (x[1] - x[0]).cross(&(x[2] - x[0]));
+    let norm_a = a.norm();
+    let n = a / norm_a;
+    let two_a0 = 2.0 * r.area;
+    let j = norm_a / two_a0;
+    // Small strains cancel between the terms; written through E = ½(FᵀF − I) they do not:
+    // J² − 1 = 2 tr E + 4 det E = q, ln J = ½ ln(1 + q), ½(I₁ − 2) − ln J = ½(q − ln(1 + q)) − 2 det E.
     let plane = Matrix3::identity() - r.normal * r.normal.transpose();
     let strain = (f.transpose() * f - plane) * 0.5;
     let tr = strain.trace();
-    let stress = plane * (lambda * tr) + strain * (2.0 * mu);
-    let fg: [Vector3<f64>; 3] = from_fn(|i| f * g[i]);
-    let ff = f * f.transpose();
+    let det = 0.5 * (tr * tr - (strain * strain).trace());
+    let q = 2.0 * tr + 4.0 * det;
+    let ln_j = 0.5 * q.ln_1p();
+    let psi_j = (lambda * ln_j - mu) / j;
+    let psi_jj = (mu + lambda - lambda * ln_j) / (j * j);
+    let w: [Vector3<f64>; 3] = from_fn(|i| x[(i + 1) % 3] - x[(i + 2) % 3]);
+    let grad_j: [Vector3<f64>; 3] = from_fn(|i| w[i].cross(&n) / two_a0);
+    let skew_n = n.cross_matrix();
+    // Second Piola–Kirchhoff stress S = 2μ E C⁻¹ + λ̂ ln J C⁻¹ (C⁻¹ on the reference plane).
+    let c_inv = (f.transpose() * f + r.normal * r.normal.transpose())
+        .try_inverse()
+        .unwrap_or_else(Matrix3::zeros)
+        - r.normal * r.normal.transpose();
+    let stress = (strain * c_inv) * (2.0 * mu) + c_inv * (lambda * ln_j);
     let mut out = Local::zero();
-    // E is symmetric, so tr E² = |E|²_F.
-    out.energy = vol * (0.5 * lambda * tr * tr + mu * strain.norm_squared());
+    out.energy = vol * (mu * (0.5 * x_minus_ln_1p(q) - 2.0 * det) + 0.5 * lambda * ln_j * ln_j);
     out.grad = from_fn(|i| f * (stress * g[i]) * vol);
     out.hess = from_fn(|i| {
-        from_fn(|j| {
-            (Matrix3::identity() * g[i].dot(&(stress * g[j]))
-                + fg[i] * fg[j].transpose() * lambda
-                + fg[j] * fg[i].transpose() * mu
-                + ff * (mu * g[i].dot(&g[j])))
+        from_fn(|k| {
+            // ∂²|a|/∂xᵢ∂xₖ = (Dᵢᵀ Dₖ − (Dᵢᵀâ)(Dₖᵀâ)ᵀ)/|a| + â·∂²a, Dᵢ = −[wᵢ]×.
+            let (wi, wk) = (w[i].cross_matrix(), w[k].cross_matrix());
+            let di_dk = -(wi * wk);
+            let ti = w[i].cross(&n);
+            let tk = w[k].cross(&n);
+            let curvature = if k == (i + 1) % 3 {
+                -skew_n
+            } else if k == (i + 2) % 3 {
+                skew_n
+            } else {
+                Matrix3::zeros()
+            };
+            let hess_j = ((di_dk - ti * tk.transpose()) / norm_a + curvature) / two_a0;
+            (Matrix3::identity() * (mu * g[i].dot(&g[k]))
+                + grad_j[i] * grad_j[k].transpose() * psi_jj
+                + hess_j * psi_j)
                 * vol
         })
     });
@@ -503,6 +548,18 @@ mod tests {
         }
     }
 
+    /// The series branch of q − ln(1 + q) meets the direct one at |q| = 1e-2 and keeps the
+    /// leading q²/2 at small q.
+    #[test]
+    fn x_minus_ln_1p_is_accurate() {
+        for q in [1e-2_f64, -1e-2] {
+            let direct = q - q.ln_1p();
+            assert!((x_minus_ln_1p(q * (1.0 - 1e-12)) / direct - 1.0).abs() < 1e-9);
+        }
+        let q = 1e-7;
+        assert!((x_minus_ln_1p(q) / (q * q / 2.0 - q * q * q / 3.0) - 1.0).abs() < 1e-14);
+    }
+
     #[test]
     fn membrane_derivatives() {
         let x0 = reference_triangle();
@@ -533,32 +590,38 @@ mod tests {
         }
     }
 
-    /// Uniaxial stretch s along an in-plane direction: with the lateral stretch held at 1 the
-    /// energy is ½ A₀ (Eh/(1−ν²)) ε², ε = (s²−1)/2; with the lateral stretch t free
-    /// (t² = 1 − ν(s²−1), zero lateral stress) it is ½ A₀ E h ε² and stationary in t.
+    /// Stretches s along an in-plane direction and t across it: the energy is the closed form
+    /// A₀h [(μ/2)(s² + t² − 2) − μ ln st + (λ̂/2)(ln st)²]; for a small stretch with t = 1 it is
+    /// the linear ½ A₀ (Eh/(1−ν²)) ε² (within 1e-3, the next order); and the force needed to
+    /// compress keeps growing down to 5 % of the length (St Venant–Kirchhoff's falls to zero).
     #[test]
-    fn membrane_uniaxial_stretch_matches_closed_form() {
+    fn membrane_stretch_matches_closed_form_and_resists_collapse() {
         let x0 = reference_triangle();
         let r = Reference::new(&x0);
         let d = Vector3::new(0.4_f64.cos(), 0.4_f64.sin(), 0.0);
         let d_perp = r.normal.cross(&d);
-        let s = 1.3;
-        let eps = 0.5 * (s * s - 1.0);
-        let energy = |t: f64| {
+        let energy = |s: f64, t: f64| {
             let x = x0.map(|p| {
                 oblique()
                     * (p + d * ((s - 1.0) * p.dot(&d)) + d_perp * ((t - 1.0) * p.dot(&d_perp)))
             });
             membrane(&x0, &x, &MAT).energy
         };
-        let constrained = 0.5 * r.area * MAT.membrane_stiffness() * eps * eps;
-        assert!((energy(1.0) - constrained).abs() < 1e-12 * constrained);
-        let t = (1.0 - MAT.poisson_ratio * (s * s - 1.0)).sqrt();
-        let free = 0.5 * r.area * MAT.youngs_modulus * MAT.thickness * eps * eps;
-        assert!((energy(t) - free).abs() < 1e-12 * free);
-        let dt = 1e-5;
-        let slope = (energy(t + dt) - energy(t - dt)) / (2.0 * dt);
-        assert!(slope.abs() < 1e-8 * free, "lateral stress {slope}");
+        let (lambda, mu) = MAT.plane_stress_lame();
+        let vol = r.area * MAT.thickness;
+        for (s, t) in [(1.3_f64, 0.9_f64), (0.5, 1.0), (0.2, 1.1)] {
+            let ln_j = (s * t).ln();
+            let closed =
+                vol * (0.5 * mu * (s * s + t * t - 2.0) - mu * ln_j + 0.5 * lambda * ln_j * ln_j);
+            assert!((energy(s, t) - closed).abs() < 1e-12 * closed, "{s} {t}");
+        }
+        let s = 1.0 + 1e-4;
+        let eps = 0.5 * (s * s - 1.0);
+        let linear = 0.5 * r.area * MAT.membrane_stiffness() * eps * eps;
+        assert!((energy(s, 1.0) / linear - 1.0).abs() < 1e-3);
+        let force = |s: f64| -(energy(s + 1e-6, 1.0) - energy(s - 1e-6, 1.0)) / 2e-6;
+        let forces: Vec<f64> = [0.9, 0.5, 0.2, 0.05].iter().map(|&s| force(s)).collect();
+        assert!(forces.windows(2).all(|w| w[1] > w[0] && w[0] > 0.0), "{forces:?}");
     }
 
     #[test]
