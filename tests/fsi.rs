@@ -145,3 +145,25 @@ fn every_part_is_resolved_and_the_slender_finger_runs() {
         .unwrap();
     assert_ne!(out.status, SimStatus::Diverged, "{:?}", out.status_detail);
 }
+
+/// A strongly driven drag-induced ribbon (Mn 300, Fn 15) twists until it coils into
+/// self-contact, the paper's high-viscosity regime, within 3 cycles. With the St
+/// Venant–Kirchhoff membrane its edge triangles were crushed under the twist and Newton failed
+/// at every step size: the run ended `diverged` at t = 0.274 s.
+#[test]
+fn strongly_twisted_ribbon_coils_instead_of_diverging() {
+    let mut d = common::design("designs/drag-induced.toml", &[]);
+    d.set_mn(300.0).unwrap();
+    d.set_fn(15.0).unwrap();
+    let out = full(&[])
+        .simulate(
+            &d,
+            &RunOptions {
+                cycles: 3,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+    assert_eq!(out.status, SimStatus::SelfContact, "{:?}", out.status_detail);
+    assert!(out.metrics.min_clearance_over_h < 0.0);
+}
