@@ -164,6 +164,11 @@ fn strongly_twisted_ribbon_coils_instead_of_diverging() {
             },
         )
         .unwrap();
-    assert_eq!(out.status, SimStatus::SelfContact, "{:?}", out.status_detail);
+    assert_eq!(
+        out.status,
+        SimStatus::SelfContact,
+        "{:?}",
+        out.status_detail
+    );
     assert!(out.metrics.min_clearance_over_h < 0.0);
 }

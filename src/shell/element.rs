@@ -621,7 +621,10 @@ mod tests {
         assert!((energy(s, 1.0) / linear - 1.0).abs() < 1e-3);
         let force = |s: f64| -(energy(s + 1e-6, 1.0) - energy(s - 1e-6, 1.0)) / 2e-6;
         let forces: Vec<f64> = [0.9, 0.5, 0.2, 0.05].iter().map(|&s| force(s)).collect();
-        assert!(forces.windows(2).all(|w| w[1] > w[0] && w[0] > 0.0), "{forces:?}");
+        assert!(
+            forces.windows(2).all(|w| w[1] > w[0] && w[0] > 0.0),
+            "{forces:?}"
+        );
     }
 
     #[test]
