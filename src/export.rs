@@ -158,8 +158,9 @@ pub fn magnetization_plan(design: &Design) -> Vec<String> {
 }
 
 /// Stages models/surrogate.toml, models/full.toml (for the models `setup` loaded),
-/// models/regimes.toml and models/imperfection.toml with every setting as the setup has it, overrides applied: the design
-/// beside them reads them first, so it reloads to the exported predictions.
+/// models/regimes.toml and models/imperfection.toml with every setting as the setup has it,
+/// overrides applied: the design beside them reads them first, so it reloads to the exported
+/// predictions.
 fn write_models(setup: &Setup, od: &OutputDir) -> Result<()> {
     let header = |what: &str| {
         format!(

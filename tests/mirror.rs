@@ -8,7 +8,7 @@
 mod common;
 use magswim::design::Design;
 use magswim::fsi::FullModel;
-use magswim::sim::{Imperfection, RunOptions, SimStatus, Simulator};
+use magswim::sim::{Imperfection, RunOptions, SimOutcome, SimStatus, Simulator};
 
 fn anguilliform(mn: f64, phase_deg: f64) -> Design {
     let mut d = common::design(
@@ -33,6 +33,21 @@ fn runs(cycles: usize) -> RunOptions {
     }
 }
 
+/// The undelayed and the delayed run of `cycles` cycles on `model`; the first must move.
+fn pair(model: &dyn Simulator, a: &Design, b: &Design, cycles: usize) -> (SimOutcome, SimOutcome) {
+    let (p, q) = (
+        model.simulate(a, &runs(cycles)).unwrap(),
+        model.simulate(b, &runs(cycles)).unwrap(),
+    );
+    assert!(
+        p.metrics.blpc.abs() > 1e-4,
+        "the run must move on the {}: {:?}",
+        model.name(),
+        p.metrics
+    );
+    (p, q)
+}
+
 /// Delayed by half a period, the perfect symmetric reading moves as the mirror image of the
 /// undelayed run on both models: along x equal and opposite, along z the same, at every step
 /// (surrogate) and every cycle (full model), within 1e-9 L̄ (the Newton tolerance; seen 1e-16
@@ -43,15 +58,7 @@ fn half_period_delay_mirrors_the_motion_on_both_models() {
     rod.imperfection = Imperfection::none();
     let (a, b) = (anguilliform(100.0, 0.0), anguilliform(100.0, 180.0));
     let l = a.l_bar();
-    let (p, q) = (
-        rod.simulate(&a, &runs(4)).unwrap(),
-        rod.simulate(&b, &runs(4)).unwrap(),
-    );
-    assert!(
-        p.metrics.blpc.abs() > 1e-4,
-        "the run must move: {:?}",
-        p.metrics
-    );
+    let (p, q) = pair(&rod, &a, &b, 4);
     let (p0, q0) = (p.trajectory[0].centroid, q.trajectory[0].centroid);
     for (s, t) in p.trajectory.iter().zip(&q.trajectory) {
         assert!(((s.centroid[0] - p0[0]) + (t.centroid[0] - q0[0])).abs() < 1e-9 * l);
@@ -63,15 +70,7 @@ fn half_period_delay_mirrors_the_motion_on_both_models() {
     )
     .unwrap();
     full.imperfection = Imperfection::none();
-    let (p, q) = (
-        full.simulate(&a, &runs(2)).unwrap(),
-        full.simulate(&b, &runs(2)).unwrap(),
-    );
-    assert!(
-        p.metrics.blpc.abs() > 1e-4,
-        "the run must move: {:?}",
-        p.metrics
-    );
+    let (p, q) = pair(&full, &a, &b, 2);
     for (u, v) in p
         .metrics
         .per_cycle_blpc

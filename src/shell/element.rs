@@ -157,6 +157,8 @@ pub fn membrane(x0: &[Vector3<f64>; 3], x: &[Vector3<f64>; 3], mat: &ShellMateri
     let psi_j = (lambda * ln_j - mu) / j;
     let psi_jj = (mu + lambda - lambda * ln_j) / (j * j);
     let w: [Vector3<f64>; 3] = from_fn(|i| x[(i + 1) % 3] - x[(i + 2) % 3]);
+    let w_cross: [Matrix3<f64>; 3] = from_fn(|i| w[i].cross_matrix());
+    // Dᵢᵀâ = wᵢ × â = 2A₀ ∇ᵢJ.
     let grad_j: [Vector3<f64>; 3] = from_fn(|i| w[i].cross(&n) / two_a0);
     let skew_n = n.cross_matrix();
     // Second Piola–Kirchhoff stress S = 2μ E C⁻¹ + λ̂ ln J C⁻¹ (C⁻¹ on the reference plane).
@@ -171,10 +173,8 @@ pub fn membrane(x0: &[Vector3<f64>; 3], x: &[Vector3<f64>; 3], mat: &ShellMateri
     out.hess = from_fn(|i| {
         from_fn(|k| {
             // ∂²|a|/∂xᵢ∂xₖ = (Dᵢᵀ Dₖ − (Dᵢᵀâ)(Dₖᵀâ)ᵀ)/|a| + â·∂²a, Dᵢ = −[wᵢ]×.
-            let (wi, wk) = (w[i].cross_matrix(), w[k].cross_matrix());
-            let di_dk = -(wi * wk);
-            let ti = w[i].cross(&n);
-            let tk = w[k].cross(&n);
+            let di_dk = -(w_cross[i] * w_cross[k]);
+            let projection = grad_j[i] * grad_j[k].transpose() * (two_a0 * two_a0);
             let curvature = if k == (i + 1) % 3 {
                 -skew_n
             } else if k == (i + 2) % 3 {
@@ -182,7 +182,7 @@ pub fn membrane(x0: &[Vector3<f64>; 3], x: &[Vector3<f64>; 3], mat: &ShellMateri
             } else {
                 Matrix3::zeros()
             };
-            let hess_j = ((di_dk - ti * tk.transpose()) / norm_a + curvature) / two_a0;
+            let hess_j = ((di_dk - projection) / norm_a + curvature) / two_a0;
             (Matrix3::identity() * (mu * g[i].dot(&g[k]))
                 + grad_j[i] * grad_j[k].transpose() * psi_jj
                 + hess_j * psi_j)

@@ -190,19 +190,10 @@ impl ShellMesh {
         for (p, d) in mesh.nodes.iter_mut().zip(&d) {
             p.x = x_clamp + sign * d;
         }
-        let mr = design.remanent_magnetization();
-        mesh.magnetization = mesh
-            .triangles
-            .iter()
-            .zip(&mesh.parts)
-            .map(|(t, &part)| {
-                let corners = t.map(|i| {
-                    let p = mesh.nodes[i];
-                    Vector2::new(p.x.clamp(0.0, l), p.y)
-                });
-                mean_magnetization(&design.magnetization, corners, part, l, mr)
-            })
-            .collect();
+        mesh.magnetization = triangle_magnetizations(design, &mesh.triangles, &mesh.parts, |i| {
+            let p = mesh.nodes[i];
+            Vector2::new(p.x.clamp(0.0, l), p.y)
+        });
         mesh
     }
     /// Total reference area [m²].
@@ -352,15 +343,8 @@ impl Flat {
 
     /// Adds the magnetization, the hinges and the third dimension.
     fn finish(self, design: &Design) -> ShellMesh {
-        let (l, mr) = (design.length(), design.remanent_magnetization());
-        let magnetization = self
-            .triangles
-            .iter()
-            .zip(&self.parts)
-            .map(|(t, &part)| {
-                mean_magnetization(&design.magnetization, t.map(|i| self.nodes[i]), part, l, mr)
-            })
-            .collect();
+        let magnetization =
+            triangle_magnetizations(design, &self.triangles, &self.parts, |i| self.nodes[i]);
         let stiffness: Vec<f64> = self.parts.iter().map(|&p| design.stiffness_of(p)).collect();
         let (hinges, pairs) = hinges(&self.triangles);
         ShellMesh {
@@ -452,6 +436,21 @@ fn finger(l: f64, w: f64, spec: &FingerSpec, h: f64) -> Result<Flat, MeshError> 
 
 /// Mean of the profile over a triangle: the profile depends on x only, so the mean is the
 /// chord-length-weighted mean along x, sampled at midpoints.
+/// The mean remanent magnetization of each triangle, its corners given by `corner`.
+fn triangle_magnetizations(
+    design: &Design,
+    triangles: &[[usize; 3]],
+    parts: &[Part],
+    corner: impl Fn(usize) -> Vector2<f64>,
+) -> Vec<Vector3<f64>> {
+    let (l, mr) = (design.length(), design.remanent_magnetization());
+    triangles
+        .iter()
+        .zip(parts)
+        .map(|(t, &part)| mean_magnetization(&design.magnetization, t.map(&corner), part, l, mr))
+        .collect()
+}
+
 fn mean_magnetization(
     profile: &Magnetization,
     corners: [Vector2<f64>; 3],

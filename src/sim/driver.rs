@@ -2,8 +2,8 @@
 //!
 //! A model supplies a [`Swimmer`] (its time stepper and what can be read off its state); the
 //! driver steps it through the field protocol cycle by cycle, retries a failed or too fast
-//! step as 2^m substeps (m = 1 … `max_step_halvings`), records the trajectory and body frames, checks for
-//! self-contact, tallies the field alignment of the last cycle and classifies the run
+//! step as 2^m substeps (m = 1 … `max_step_halvings`), records the trajectory and body
+//! frames, checks for self-contact, tallies the field alignment of the last cycle and classifies the run
 //! ([`crate::sim::metrics`]). What only one model offers (the flow it resolves) hooks in through
 //! a [`SwimObserver`]. Phase order of one step: step (with retries), sample, frame, contact
 //! check, observer, alignment.
@@ -85,56 +85,57 @@ pub fn robust_step<S: Swimmer>(
     ctl: &Controls,
 ) -> Result<(), S::Failure> {
     let start = s.snapshot();
+    let last = ctl.max_step_halvings;
     let mut first_err = None;
-    for m in 0..=ctl.max_step_halvings {
-        if m > 0 {
-            s.restore(&start);
-            s.reset_history();
-        }
-        let n = 1usize << m;
-        let max_turn = if m == ctl.max_step_halvings {
-            f64::INFINITY
-        } else {
-            ctl.max_turn_per_step
-        };
-        match substeps(s, drive, t0, dt / n as f64, n, m > 0, max_turn) {
-            Ok(true) => {
-                if m > 0 {
-                    s.reset_history();
-                }
-                return Ok(());
-            }
+    for m in 0..last {
+        match level(s, &start, drive, t0, dt, m, ctl.max_turn_per_step) {
+            Ok(true) => return Ok(()),
             Ok(false) => {}
             Err(e) => {
                 first_err.get_or_insert(e);
             }
         }
     }
-    s.restore(&start);
-    match first_err {
-        Some(e) => Err(e),
-        // Unreachable: the last level either fails or accepts.
-        None => Ok(()),
+    match level(s, &start, drive, t0, dt, last, f64::INFINITY) {
+        Ok(_) => Ok(()),
+        Err(e) => {
+            s.restore(&start);
+            Err(first_err.unwrap_or(e))
+        }
     }
 }
 
-/// `n` steps of `h` from `t0`; false as soon as one turns a material line by more than
-/// `max_turn`.
-fn substeps<S: Swimmer>(
+/// Level `m` of [`robust_step`]: 2^m substeps from `start` (without history for m > 0); false
+/// as soon as one turns a material line by more than `max_turn`.
+fn level<S: Swimmer>(
     s: &mut S,
+    start: &S::Snapshot,
     drive: &Drive,
     t0: f64,
-    h: f64,
-    n: usize,
-    retry: bool,
+    dt: f64,
+    m: usize,
     max_turn: f64,
 ) -> Result<bool, S::Failure> {
+    if m > 0 {
+        s.restore(start);
+        s.reset_history();
+    }
+    let n = 1usize << m;
+    let h = dt / n as f64;
+    let mut before = None;
     for k in 1..=n {
-        let before = s.snapshot();
-        s.step(h, &drive.value(t0 + h * k as f64), retry)?;
-        if s.turn_since(&before) > max_turn {
-            return Ok(false);
+        s.step(h, &drive.value(t0 + h * k as f64), m > 0)?;
+        if max_turn.is_finite() {
+            if s.turn_since(before.as_ref().unwrap_or(start)) > max_turn {
+                return Ok(false);
+            }
+            if k < n {
+                before = Some(s.snapshot());
+            }
         }
+    }
+    if m > 0 {
+        s.reset_history();
     }
     Ok(true)
 }
