@@ -12,12 +12,18 @@ use faer::matrix_free::{LinOp, Precond};
 use faer::reborrow::ReborrowMut;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 use nalgebra::{Matrix3, Rotation3, Vector3};
+use rayon::prelude::*;
 
 /// J = α I + M G⁻¹ H with M the dense mobility (for the film hydrodynamics the collocation
 /// matrix, G its weighted mass matrix; G = I for nodal Stokeslets) and H the assembled Hessian.
+/// Products with J use M in single precision (`single`): they only steer Newton's update, whose
+/// residual is formed with M in double precision, so the converged step is the same while a
+/// product reads half the bytes.
 pub struct Jacobian<'a> {
     pub alpha: f64,
     pub mobility: MatRef<'a, f64>,
+    /// M rounded to single precision.
+    pub single: MatRef<'a, f32>,
     pub asm: &'a ShellAssembly,
     pub film: Option<&'a FilmQuadrature>,
 }
@@ -35,7 +41,11 @@ impl std::fmt::Debug for Jacobian<'_> {
 
 impl LinOp<f64> for Jacobian<'_> {
     fn apply_scratch(&self, rhs_ncols: usize, _par: Par) -> StackReq {
-        temp_mat_scratch::<f64>(self.nrows(), rhs_ncols)
+        let n = self.nrows();
+        temp_mat_scratch::<f64>(n, rhs_ncols).and(StackReq::all_of(&[
+            temp_mat_scratch::<f32>(n, rhs_ncols),
+            temp_mat_scratch::<f32>(n, rhs_ncols),
+        ]))
     }
     fn nrows(&self) -> usize {
         self.mobility.nrows()
@@ -50,8 +60,8 @@ impl LinOp<f64> for Jacobian<'_> {
         par: Par,
         stack: &mut MemStack,
     ) {
-        let (mut hv, _) =
-            faer::linalg::temp_mat_zeroed::<f64, _, _>(rhs.nrows(), rhs.ncols(), stack);
+        let (n, k) = (rhs.nrows(), rhs.ncols());
+        let (mut hv, stack) = faer::linalg::temp_mat_zeroed::<f64, _, _>(n, k, stack);
         let mut hv = hv.as_mat_mut();
         for c in 0..rhs.ncols() {
             let v = rhs.col(c).try_as_col_major().expect("contiguous column");
@@ -67,17 +77,21 @@ impl LinOp<f64> for Jacobian<'_> {
                     .expect("the weighted mass matrix is factored and positive definite");
             }
         }
+        let (mut hv_single, stack) = faer::linalg::temp_mat_zeroed::<f32, _, _>(n, k, stack);
+        let (mut product, _) = faer::linalg::temp_mat_zeroed::<f32, _, _>(n, k, stack);
+        let (mut hv_single, mut product) = (hv_single.as_mat_mut(), product.as_mat_mut());
+        hv_single.copy_from(hv.as_ref().map(|v| *v as f32));
         matmul(
-            out.rb_mut(),
+            product.rb_mut(),
             Accum::Replace,
-            self.mobility,
-            hv.as_ref(),
+            self.single,
+            hv_single.as_ref(),
             1.0,
             par,
         );
-        for c in 0..rhs.ncols() {
-            for i in 0..rhs.nrows() {
-                out[(i, c)] += self.alpha * rhs[(i, c)];
+        for c in 0..k {
+            for i in 0..n {
+                out[(i, c)] = product[(i, c)] as f64 + self.alpha * rhs[(i, c)];
             }
         }
     }
@@ -97,7 +111,11 @@ impl LinOp<f64> for Jacobian<'_> {
 /// Q J_ref⁻¹ Qᵀ stays a good approximate inverse through large rotations; deformation and the
 /// magnetic Hessian are what make it drift.
 pub struct Preconditioner {
-    lu: DenseLu,
+    /// J in double precision, as assembled before it is factored.
+    dense: Mat<f64>,
+    /// Its LU, in single precision: a preconditioner needs no more, and a solve then reads
+    /// half the bytes (the solves and the factoring are bound by memory traffic).
+    lu: DenseLu<f32>,
     /// The nodal mobility M G⁻¹ of a film, formed at each refactorization.
     nodal: Option<Mat<f64>>,
     /// α the factor was built with.
@@ -108,6 +126,8 @@ pub struct Preconditioner {
     rotation: Matrix3<f64>,
     /// Whether a factor exists.
     pub ready: bool,
+    /// How the factor is formed.
+    par: Par,
 }
 
 impl std::fmt::Debug for Preconditioner {
@@ -144,12 +164,14 @@ impl Preconditioner {
     /// Workspace for N nodes, factored and applied with `par`; no factor yet.
     pub fn new(nodes: usize, par: Par) -> Self {
         Preconditioner {
+            dense: Mat::zeros(3 * nodes, 3 * nodes),
             lu: DenseLu::new(3 * nodes, par),
             nodal: None,
             alpha: 0.0,
             x_ref: vec![Vector3::zeros(); nodes],
             rotation: Matrix3::identity(),
             ready: false,
+            par,
         }
     }
 
@@ -165,22 +187,23 @@ impl Preconditioner {
                 let nodal = self
                     .nodal
                     .get_or_insert_with(|| Mat::zeros(jac.mobility.nrows(), jac.mobility.ncols()));
-                film.right_solve_mass(jac.mobility, nodal.as_mut())
+                film.right_solve_mass(jac.mobility, nodal.as_mut(), self.par)
                     .map_err(|_| SingularPivot {
                         index: 0,
                         pivot: f64::NAN,
                         largest: f64::NAN,
                     })?;
                 jac.asm
-                    .dense_times_hess(nodal.as_ref(), None, self.lu.lu.as_mut());
+                    .dense_times_hess(nodal.as_ref(), None, self.dense.as_mut());
             }
             None => jac
                 .asm
-                .dense_times_hess(jac.mobility, None, self.lu.lu.as_mut()),
+                .dense_times_hess(jac.mobility, None, self.dense.as_mut()),
         }
-        for i in 0..self.lu.lu.nrows() {
-            self.lu.lu[(i, i)] += jac.alpha;
+        for i in 0..self.dense.nrows() {
+            self.dense[(i, i)] += jac.alpha;
         }
+        self.lu.lu = self.dense.as_ref().map(|v| *v as f32);
         self.lu.factor()?;
         self.alpha = jac.alpha;
         self.x_ref.copy_from_slice(x);
@@ -213,7 +236,9 @@ impl Preconditioner {
 
 impl LinOp<f64> for Preconditioner {
     fn apply_scratch(&self, rhs_ncols: usize, _par: Par) -> StackReq {
-        self.lu.solve_scratch(rhs_ncols)
+        self.lu
+            .solve_scratch(rhs_ncols)
+            .and(temp_mat_scratch::<f32>(self.nrows(), rhs_ncols))
     }
     fn nrows(&self) -> usize {
         self.lu.lu.nrows()
@@ -230,7 +255,12 @@ impl LinOp<f64> for Preconditioner {
     ) {
         out.copy_from(rhs);
         self.rotate(out.rb_mut(), true);
-        self.lu.solve_in_place(out.rb_mut(), stack);
+        let (mut single, stack) =
+            faer::linalg::temp_mat_zeroed::<f32, _, _>(rhs.nrows(), rhs.ncols(), stack);
+        let mut single = single.as_mat_mut();
+        single.copy_from(out.as_ref().map(|v| *v as f32));
+        self.lu.solve_in_place(single.rb_mut(), stack);
+        out.copy_from(single.as_ref().map(|v| *v as f64));
         self.rotate(out, false);
     }
     fn conj_apply(
@@ -245,6 +275,26 @@ impl LinOp<f64> for Preconditioner {
 }
 
 impl Precond<f64> for Preconditioner {}
+
+/// `dst` = `src` rounded to single precision, columns in parallel with `par`.
+pub fn to_single(src: MatRef<'_, f64>, dst: MatMut<'_, f32>, par: Par) {
+    let copy = |(s, mut d): (MatRef<'_, f64>, MatMut<'_, f32>)| {
+        for c in 0..s.ncols() {
+            for (di, si) in d.rb_mut().col_mut(c).iter_mut().zip(s.col(c).iter()) {
+                *di = *si as f32;
+            }
+        }
+    };
+    match crate::numerics::parallel::kernel(par) {
+        Par::Seq => copy((src, dst)),
+        _ => {
+            let chunk = src.ncols().div_ceil(rayon::current_num_threads().max(1));
+            src.par_col_chunks(chunk.max(1))
+                .zip(dst.par_col_chunks_mut(chunk.max(1)))
+                .for_each(copy);
+        }
+    }
+}
 
 /// A column vector of 3N values from node vectors.
 pub fn to_column(v: &[Vector3<f64>], out: &mut Mat<f64>) {
@@ -293,15 +343,19 @@ mod tests {
     }
 
     /// The matrix-free Jacobian equals αI + M H formed densely, and the fresh preconditioner
-    /// inverts it; carried through a rigid rotation of the body it still does.
+    /// inverts it; carried through a rigid rotation of the body it still does. Both are in
+    /// single precision: the product within 1e-6 (seen 2.3e-7), the inverse within 1e-4 (seen
+    /// 2.5e-5, single-precision round-off times the condition of J).
     #[test]
     fn jacobian_and_preconditioner_agree_with_the_dense_system() {
         let (_, x, asm, m) = setup();
         let n = m.nrows();
         let alpha = 37.0;
+        let single = m.as_ref().map(|v| *v as f32);
         let jac = Jacobian {
             alpha,
             mobility: m.as_ref(),
+            single: single.as_ref(),
             asm: &asm,
             film: None,
         };
@@ -312,11 +366,15 @@ mod tests {
         }
         let v = Mat::from_fn(n, 1, |i, _| ((i * 7919) % 13) as f64 - 6.0);
         let mut pre = Preconditioner::new(x.len(), Par::Seq);
-        let mut mem = MemBuffer::new(jac.apply_scratch(1, Par::Seq).or(pre.lu.solve_scratch(1)));
+        let mut mem = MemBuffer::new(
+            jac.apply_scratch(1, Par::Seq)
+                .or(pre.apply_scratch(1, Par::Seq)),
+        );
         let mut jv = Mat::zeros(n, 1);
         jac.apply(jv.as_mut(), v.as_ref(), Par::Seq, MemStack::new(&mut mem));
         let expected = &dense * &v;
-        assert!((&jv - &expected).norm_l2() < 1e-12 * expected.norm_l2());
+        let e = (&jv - &expected).norm_l2() / expected.norm_l2();
+        assert!(e < 1e-6, "J v off by {e:e}");
 
         pre.refactor(&jac, &x).unwrap();
         pre.track(&x);
@@ -327,7 +385,8 @@ mod tests {
             Par::Seq,
             MemStack::new(&mut mem),
         );
-        assert!((&back - &v).norm_l2() < 1e-8 * v.norm_l2(), "P⁻¹ J v ≠ v");
+        let e = (&back - &v).norm_l2() / v.norm_l2();
+        assert!(e < 1e-4, "P⁻¹ J v ≠ v: {e:e}");
         // Rotate the body: J' = Q J Qᵀ exactly for the mobility; P⁻¹ must follow.
         let r = Rotation3::from_scaled_axis(Vector3::new(0.3, -1.1, 0.7));
         let xr: Vec<_> = x.iter().map(|p| r * p).collect();
@@ -348,9 +407,7 @@ mod tests {
             Par::Seq,
             MemStack::new(&mut mem),
         );
-        assert!(
-            (&back - &q(&v)).norm_l2() < 1e-8 * v.norm_l2(),
-            "rotation not followed"
-        );
+        let e = (&back - &q(&v)).norm_l2() / v.norm_l2();
+        assert!(e < 1e-4, "rotation not followed: {e:e}");
     }
 }

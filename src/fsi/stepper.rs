@@ -13,7 +13,7 @@
 //! local error. Each Newton system (αI + M H) δ = −r is solved by BiCGSTAB (faer) with the
 //! [`Preconditioner`]: a dense LU of the Jacobian reused across steps and Newton iterations, and
 //! refreshed only when BiCGSTAB needs more than `krylov_max_iter` iterations.
-use crate::fsi::operator::{Jacobian, Preconditioner, to_column};
+use crate::fsi::operator::{Jacobian, Preconditioner, to_column, to_single};
 use crate::numerics::parallel::kernel;
 use crate::shell::assembly::ShellAssembly;
 use crate::shell::element::ShellMaterial;
@@ -26,7 +26,7 @@ use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::matmul::matmul;
 use faer::matrix_free::bicgstab::{BicgParams, bicgstab, bicgstab_scratch};
 use faer::matrix_free::{IdentityPrecond, InitialGuessStatus, LinOp};
-use faer::{Accum, Mat, Par};
+use faer::{Accum, Mat, MatRef, Par};
 use nalgebra::Vector3;
 
 /// Solver controls of the swimming stepper.
@@ -97,7 +97,11 @@ pub struct FsiStepper<'a> {
     steps: StepHistory,
     /// Local error estimate of the last step relative to L, if it had two steps of history.
     pub error_estimate: Option<f64>,
+    /// The dense mobility M (nodal Stokeslets) or the transpose of the film's collocation
+    /// matrix ([`FsiStepper::mobility`] reads either as M).
     mobility: Mat<f64>,
+    /// `mobility` in single precision, for the Jacobian's products.
+    single: Mat<f32>,
     pre: Preconditioner,
     y: Vec<Vector3<f64>>,
     xhat: Vec<Vector3<f64>>,
@@ -134,6 +138,7 @@ impl<'a> FsiStepper<'a> {
             steps: StepHistory::default(),
             error_estimate: None,
             mobility: Mat::zeros(3 * n, 3 * n),
+            single: Mat::zeros(3 * n, 3 * n),
             pre: Preconditioner::new(n, opts.par),
             y: x0.clone(),
             xhat: x0.clone(),
@@ -224,9 +229,12 @@ impl<'a> FsiStepper<'a> {
             *xh = x + (c0 / alpha) * (x - q);
         }
         match &self.film {
-            Some(film) => film.fill_collocation(&self.fluid, &self.y, &mut self.mobility),
+            Some(film) => {
+                film.fill_collocation_transposed(&self.fluid, &self.y, &mut self.mobility)
+            }
             None => self.fluid.fill_mobility(&self.y, &mut self.mobility),
         }
+        to_single(self.mobility.as_ref(), self.single.as_mut(), self.opts.par);
         let tol = self.opts.newton_tol * self.opts.length;
         let mut last = f64::INFINITY;
         for it in 0..self.opts.newton_max_iter {
@@ -249,7 +257,7 @@ impl<'a> FsiStepper<'a> {
             matmul(
                 self.rhs.as_mut(),
                 Accum::Replace,
-                self.mobility.as_ref(),
+                as_mobility(&self.mobility, self.film.is_some()),
                 self.col.as_ref(),
                 -1.0,
                 kernel(self.opts.par),
@@ -339,7 +347,8 @@ impl<'a> FsiStepper<'a> {
             self.pre.track(&self.y);
             let jac = Jacobian {
                 alpha,
-                mobility: self.mobility.as_ref(),
+                mobility: as_mobility(&self.mobility, self.film.is_some()),
+                single: as_mobility(&self.single, self.film.is_some()),
                 asm: &self.asm,
                 film: self.film.as_ref(),
             };
@@ -399,7 +408,8 @@ impl<'a> FsiStepper<'a> {
     fn refactor(&mut self, alpha: f64) -> Result<(), StepFailure> {
         let jac = Jacobian {
             alpha,
-            mobility: self.mobility.as_ref(),
+            mobility: as_mobility(&self.mobility, self.film.is_some()),
+            single: as_mobility(&self.single, self.film.is_some()),
             asm: &self.asm,
             film: self.film.as_ref(),
         };
@@ -408,6 +418,15 @@ impl<'a> FsiStepper<'a> {
             .map_err(|p| StepFailure::LinearSolve(format!("singular step Jacobian: {p:?}")))?;
         self.stats.factorizations += 1;
         Ok(())
+    }
+}
+
+/// The mobility M from its storage: the film's collocation matrix is stored transposed.
+fn as_mobility<T>(stored: &Mat<T>, transposed: bool) -> MatRef<'_, T> {
+    if transposed {
+        stored.transpose()
+    } else {
+        stored.as_ref()
     }
 }
 

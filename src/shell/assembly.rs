@@ -35,8 +35,11 @@ pub struct ShellAssembly {
     patch_slots: Vec<[usize; 36]>,
     /// Bending formulation.
     pub bending: Bending,
-    /// Parallelism of [`ShellAssembly::dense_times_hess`] (default: all rayon threads).
+    /// Parallelism of the bending terms and of [`ShellAssembly::dense_times_hess`] (default:
+    /// all rayon threads).
     pub par: Par,
+    /// The bending terms of the last assembly, one per patch (kept to reuse the allocation).
+    bending_terms: Vec<Local<6>>,
     pairs: Vec<(usize, usize)>,
     /// For each block column j: the slots (i, j) in it, with their row block i.
     columns: Vec<Vec<(usize, usize)>>,
@@ -134,6 +137,7 @@ impl ShellAssembly {
             patch_slots,
             bending: Bending::ShapeOperator,
             par: all_threads(),
+            bending_terms: Vec::new(),
             grad: vec![Vector3::zeros(); n],
             hess: vec![Matrix3::zeros(); pairs.len()],
             values: vec![0.0; entries.len()],
@@ -186,22 +190,31 @@ impl ShellAssembly {
         }
         match self.bending {
             Bending::ShapeOperator => {
-                for k in 0..self.patches.len() {
+                let patch = |k: usize| {
                     let (p, interior) = self.patches[k];
-                    let x0 = p.map(|i| mesh.nodes[i]);
-                    let xp = p.map(|i| x[i]);
-                    let slots = self.patch_slots[k];
-                    self.add(
-                        p,
-                        &slots,
-                        &element::shape_operator_bending(
-                            &x0,
-                            &xp,
-                            interior,
-                            &mat.stiffer(mesh.stiffness[k]),
-                        ),
-                    );
+                    element::shape_operator_bending(
+                        &p.map(|i| mesh.nodes[i]),
+                        &p.map(|i| x[i]),
+                        interior,
+                        &mat.stiffer(mesh.stiffness[k]),
+                    )
+                };
+                let mut terms = std::mem::take(&mut self.bending_terms);
+                match kernel(self.par) {
+                    Par::Seq => {
+                        terms.clear();
+                        terms.extend((0..self.patches.len()).map(patch));
+                    }
+                    _ => (0..self.patches.len())
+                        .into_par_iter()
+                        .map(patch)
+                        .collect_into_vec(&mut terms),
                 }
+                for (k, term) in terms.iter().enumerate() {
+                    let (p, slots) = (self.patches[k].0, self.patch_slots[k]);
+                    self.add(p, &slots, term);
+                }
+                self.bending_terms = terms;
             }
             Bending::Hinge => {
                 for (k, h) in mesh.hinges.iter().enumerate() {

@@ -28,7 +28,10 @@
 //!   u = (1 − cos πξ)/2 and v = (1 − cos πη)/2 on an n × n Gauss grid: it integrates the 1/r of
 //!   the target and the d^{−1/2} of s on every edge and vertex of the triangle to high order; a
 //!   triangle with a vertex on the edge uses the mean of the three (so the rule, like the mesh,
-//!   is symmetric);
+//!   is symmetric); n = 10 on edge triangles, 5 where what is left after the Duffy map is
+//!   smooth (the target at the vertex of an interior triangle, or near an edge triangle but not
+//!   on it: every disk resistance moves by less than 1e-4 against n = 10), while the moments and
+//!   the mass matrix always use n = 10;
 //! - other triangles a 6-point rule of degree 4 (Dunavant 1985);
 //! - a triangle further than `near` mean edge lengths from the target contributes through one
 //!   point per vertex: its s-weighted hat moment at the moment's centroid, which is exact to
@@ -38,6 +41,7 @@ use crate::numerics::parallel::{self, Par};
 use crate::numerics::quadrature::gauss_legendre;
 use crate::numerics::sparse::{SolveError, SparseFactor, SparseLu};
 use faer::linalg::solvers::Solve;
+use faer::reborrow::ReborrowMut;
 use faer::{Mat, MatMut};
 use nalgebra::{Matrix3, Matrix6, Vector3};
 use rayon::prelude::*;
@@ -46,6 +50,9 @@ use std::f64::consts::PI;
 
 /// Gauss points of the Duffy rules on triangles touching the edge or the target.
 const GRADED: usize = 10;
+/// Gauss points of the Duffy rules where the integrand is smooth after the map: at the vertex of
+/// an interior triangle, and on an edge triangle near a target that is not its vertex.
+const GRADED_NEAR: usize = 5;
 /// Triangles nearer to a target than this many mean edge lengths, or than [`NEAR_SIZE`] of the
 /// film's size √A, contribute through their own moments rather than their nodes'.
 const NEAR: f64 = 4.0;
@@ -88,14 +95,14 @@ struct QPoint {
 #[derive(Debug)]
 pub struct FilmQuadrature {
     triangles: Vec<[usize; 3]>,
-    /// Rule of each triangle.
+    /// Rule of each triangle, for the moments, the mass matrix and the forces.
     rules: Vec<Vec<QPoint>>,
+    /// Rule of each triangle for a nearby target that is not one of its vertices.
+    near_rules: Vec<Vec<QPoint>>,
     /// Rule of each triangle graded at each of its vertices (a target there).
     apex: Vec<[Vec<QPoint>; 3]>,
     /// Per triangle and vertex k: ∫_t φ_k s dA / A_t and the barycentric centroid of φ_k s.
     moments: Vec<[(f64, [f64; 3]); 3]>,
-    /// The triangles of each node.
-    node_triangles: Vec<Vec<usize>>,
     /// m_j = ∫ φ_j s dA over the reference film [m²].
     pub node_weight: Vec<f64>,
     /// The factored s-weighted mass matrix G (one component; the same for x, y, z).
@@ -211,24 +218,36 @@ impl FilmQuadrature {
                 .collect()
         };
         let mut rules = Vec::with_capacity(triangles.len());
+        let mut near_rules = Vec::with_capacity(triangles.len());
         let mut apex = Vec::with_capacity(triangles.len());
         for t in triangles {
             // On the edge: the three Duffy rules graded at each vertex, a third of the weight
             // each, so that the rule does not depend on the order of the vertices and a
             // symmetric mesh gives a symmetric operator.
-            let rule = if t.iter().any(|&v| on_edge[v]) {
-                (0..3)
-                    .flat_map(|k| graded_duffy(k, GRADED))
-                    .map(|q| QPoint {
-                        bary: q.bary,
-                        w: q.w / 3.0,
-                    })
-                    .collect()
-            } else {
-                dunavant4()
+            let on_edge_triangle = t.iter().any(|&v| on_edge[v]);
+            let rule = |n: usize| -> Vec<QPoint> {
+                if on_edge_triangle {
+                    (0..3)
+                        .flat_map(|k| graded_duffy(k, n))
+                        .map(|q| QPoint {
+                            bary: q.bary,
+                            w: q.w / 3.0,
+                        })
+                        .collect()
+                } else {
+                    dunavant4()
+                }
             };
-            rules.push(weigh(t, rule));
-            apex.push([0, 1, 2].map(|k| weigh(t, graded_duffy(k, GRADED))));
+            rules.push(weigh(t, rule(GRADED)));
+            near_rules.push(weigh(t, rule(GRADED_NEAR)));
+            // At its own vertex the Duffy map cancels the target's 1/r; what is left is smooth
+            // unless s is singular on the triangle (an edge triangle).
+            let n = if on_edge_triangle {
+                GRADED
+            } else {
+                GRADED_NEAR
+            };
+            apex.push([0, 1, 2].map(|k| weigh(t, graded_duffy(k, n))));
         }
         let ref_area: Vec<f64> = triangles.iter().map(|t| area(reference, t)).collect();
         let moments: Vec<[(f64, [f64; 3]); 3]> = rules
@@ -265,18 +284,12 @@ impl FilmQuadrature {
             }
         }
         let mass = SparseLu::new(n, &entries)?.factor(&values)?;
-        let mut node_triangles = vec![Vec::new(); n];
-        for (k, t) in triangles.iter().enumerate() {
-            for &v in t {
-                node_triangles[v].push(k);
-            }
-        }
         let film_area: f64 = ref_area.iter().sum();
         Ok(FilmQuadrature {
             reach: (NEAR * mean_edge).max(NEAR_SIZE * film_area.sqrt()),
             triangles: triangles.to_vec(),
-            node_triangles,
             rules,
+            near_rules,
             apex,
             moments,
             node_weight,
@@ -323,8 +336,8 @@ impl FilmQuadrature {
     }
 
     /// The row block of target node `i` of the collocation matrix at configuration `x` (with
-    /// its shared parts `c`): for each node k, the 3×3 block of M_ik, into `row`. `zone` is
-    /// scratch (one entry per triangle). Triangles within [`CLOSE`] mean edge lengths are
+    /// its shared parts `c`): for each node k, the 3×3 block of M_ik, into `row`. `zone` (one
+    /// entry per triangle) and `far` (one per node) are scratch. Triangles within [`CLOSE`] mean edge lengths are
     /// integrated in full, those within the reach through their three moment points, the rest
     /// through each node's far point.
     fn collocation_row(
@@ -335,6 +348,7 @@ impl FilmQuadrature {
         i: usize,
         row: &mut [Matrix3<f64>],
         zone: &mut [Zone],
+        far: &mut [bool],
     ) {
         let xi = x[i];
         let (close2, reach2) = ((CLOSE * self.mean_edge).powi(2), self.reach * self.reach);
@@ -348,9 +362,18 @@ impl FilmQuadrature {
                 Zone::Far
             };
         }
-        let has_far = |k: usize| self.node_triangles[k].iter().any(|&t| zone[t] == Zone::Far);
+        // Nodes with a far triangle contribute through their far point, less what their
+        // nearer triangles give through it.
+        far.fill(false);
+        for (tri, z) in self.triangles.iter().zip(zone.iter()) {
+            if *z == Zone::Far {
+                for &k in tri {
+                    far[k] = true;
+                }
+            }
+        }
         for (k, r) in row.iter_mut().enumerate() {
-            *r = if has_far(k) {
+            *r = if far[k] {
                 kernel.block(&xi, &c.far_points[k]) * c.far_weights[k]
             } else {
                 Matrix3::zeros()
@@ -361,7 +384,7 @@ impl FilmQuadrature {
                 continue;
             }
             for k in 0..3 {
-                if has_far(tri[k]) {
+                if far[tri[k]] {
                     row[tri[k]] -=
                         kernel.block(&xi, &c.far_points[tri[k]]) * c.moment_points[t][k].1;
                 }
@@ -374,7 +397,7 @@ impl FilmQuadrature {
             }
             let rule = match tri.iter().position(|&v| v == i) {
                 Some(k) => &self.apex[t][k],
-                None => &self.rules[t],
+                None => &self.near_rules[t],
             };
             let scale = c.areas[t];
             let mut exact = [Matrix3::zeros(); 3];
@@ -390,61 +413,81 @@ impl FilmQuadrature {
         }
     }
 
-    /// The collocation matrix M at configuration `x` (3N × 3N: velocities at the nodes per
-    /// density coefficient), into `m`; rows in parallel with `fluid.par`. The nodal mobility is
-    /// M G⁻¹ ([`FilmQuadrature::solve_mass`]).
-    pub fn fill_collocation(&self, fluid: &Stokeslets, x: &[Vector3<f64>], m: &mut Mat<f64>) {
+    /// The transpose Mᵀ of the collocation matrix at configuration `x` (3N × 3N: velocities at
+    /// the nodes per density coefficient), into `mt`: row block i of M (target node i) is column
+    /// block i of `mt`, written contiguously; columns in parallel with `fluid.par`. The nodal
+    /// mobility is M G⁻¹ ([`FilmQuadrature::solve_mass`]).
+    pub fn fill_collocation_transposed(
+        &self,
+        fluid: &Stokeslets,
+        x: &[Vector3<f64>],
+        mt: &mut Mat<f64>,
+    ) {
         let n = x.len();
-        if m.nrows() != 3 * n || m.ncols() != 3 * n {
-            *m = Mat::zeros(3 * n, 3 * n);
+        if mt.nrows() != 3 * n || mt.ncols() != 3 * n {
+            *mt = Mat::zeros(3 * n, 3 * n);
         }
         let c = self.configuration(x);
-        let fill = |i: usize, mut rows: MatMut<'_, f64>| {
+        let fill = |i: usize, mut cols: MatMut<'_, f64>| {
             let mut row = vec![Matrix3::zeros(); n];
             let mut zone = vec![Zone::Far; self.triangles.len()];
-            self.collocation_row(fluid, x, &c, i, &mut row, &mut zone);
-            for (k, b) in row.iter().enumerate() {
-                for p in 0..3 {
-                    for q in 0..3 {
-                        rows[(p, 3 * k + q)] = b[(p, q)];
-                    }
+            let mut far = vec![false; n];
+            self.collocation_row(fluid, x, &c, i, &mut row, &mut zone, &mut far);
+            for p in 0..3 {
+                let col = cols
+                    .rb_mut()
+                    .col_mut(p)
+                    .try_as_col_major_mut()
+                    .expect("contiguous column")
+                    .as_slice_mut();
+                for (dst, b) in col.chunks_exact_mut(3).zip(&row) {
+                    dst.copy_from_slice(&[b[(p, 0)], b[(p, 1)], b[(p, 2)]]);
                 }
             }
         };
         match parallel::kernel(fluid.par) {
             Par::Seq => {
                 for i in 0..n {
-                    fill(i, m.as_mut().subrows_mut(3 * i, 3));
+                    fill(i, mt.as_mut().subcols_mut(3 * i, 3));
                 }
             }
-            _ => m
-                .par_row_chunks_mut(3)
+            _ => mt
+                .par_col_chunks_mut(3)
                 .enumerate()
-                .for_each(|(i, rows)| fill(i, rows)),
+                .for_each(|(i, cols)| fill(i, cols)),
         }
     }
 
     /// out = M G⁻¹ for the dense 3N × 3N `m` (column blocks of 3 per node, as the collocation
-    /// matrix): the nodal mobility.
+    /// matrix): the nodal mobility. The 9N solves with G run in parallel with `par`.
     pub fn right_solve_mass(
         &self,
         m: faer::MatRef<'_, f64>,
         mut out: MatMut<'_, f64>,
+        par: Par,
     ) -> Result<(), SolveError> {
         let (rows, n) = (m.nrows(), m.ncols() / 3);
-        let mut y = vec![0.0; n * rows];
-        for q in 0..3 {
-            // Column r of Y holds row r of M's component-q columns; G symmetric: (M G⁻¹)ᵀ = G⁻¹ Mᵀ.
-            for r in 0..rows {
-                for k in 0..n {
-                    y[r * n + k] = m[(r, 3 * k + q)];
-                }
+        // Column (q, r) of Y holds row r of M's component-q columns; G symmetric: (M G⁻¹)ᵀ =
+        // G⁻¹ Mᵀ.
+        let mut y = vec![0.0; n * 3 * rows];
+        for (c, col) in y.chunks_exact_mut(n).enumerate() {
+            let (q, r) = (c / rows, c % rows);
+            for (k, v) in col.iter_mut().enumerate() {
+                *v = m[(r, 3 * k + q)];
             }
-            self.mass.solve(&mut y, rows)?;
-            for r in 0..rows {
-                for j in 0..n {
-                    out[(r, 3 * j + q)] = y[r * n + j];
-                }
+        }
+        match parallel::kernel(par) {
+            Par::Seq => self.mass.solve(&mut y, 3 * rows)?,
+            _ => {
+                let per = (3 * rows).div_ceil(rayon::current_num_threads().max(1));
+                y.par_chunks_mut(n * per.max(1))
+                    .try_for_each(|chunk| self.mass.solve(chunk, chunk.len() / n))?
+            }
+        }
+        for (c, col) in y.chunks_exact(n).enumerate() {
+            let (q, r) = (c / rows, c % rows);
+            for (j, v) in col.iter().enumerate() {
+                out[(r, 3 * j + q)] = *v;
             }
         }
         Ok(())
@@ -480,8 +523,9 @@ impl FilmQuadrature {
         let mut colloc = Mat::<f64>::zeros(3 * n, 3 * n);
         let mut row = vec![Matrix3::zeros(); n];
         let mut zone = vec![Zone::Far; self.triangles.len()];
+        let mut far = vec![false; n];
         for i in 0..n {
-            self.collocation_row(fluid, x, &c, i, &mut row, &mut zone);
+            self.collocation_row(fluid, x, &c, i, &mut row, &mut zone, &mut far);
             for (k, b) in row.iter().enumerate() {
                 for p in 0..3 {
                     for q in 0..3 {

@@ -75,7 +75,7 @@ impl Stokeslets {
         if let Some(z) = self.wall_z {
             g += super::wall::image_block(x, y, z, eps2);
         }
-        g / (8.0 * PI * self.mu)
+        g * (1.0 / (8.0 * PI * self.mu))
     }
 
     /// Dense mobility matrix M (3N×3N, in m s⁻¹ N⁻¹) with u_i = Σ_j M_ij f_j for the N points
