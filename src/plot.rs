@@ -332,3 +332,69 @@ pub fn write_parity(
         root, pairs, title
     ))
 }
+
+/// Draws the speed–versatility trade-off: every swimming point (versatility, objective), the
+/// front in red and joined, and the versatility threshold x = 0.
+fn draw_pareto<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    points: &[(f64, f64, bool)],
+    goal: &str,
+    title: &str,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let range = |f: fn(&(f64, f64, bool)) -> f64, with_zero: bool| {
+        let (lo, hi) = points.iter().map(f).filter(|v| v.is_finite()).fold(
+            if with_zero {
+                (0.0, 0.0)
+            } else {
+                (f64::INFINITY, f64::NEG_INFINITY)
+            },
+            |(lo, hi), v| (lo.min(v), hi.max(v)),
+        );
+        let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
+        let pad = 0.05 * (hi - lo).max(1e-6);
+        (lo - pad)..(hi + pad)
+    };
+    let (xs, ys) = (range(|p| p.0, true), range(|p| p.1, true));
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 16))
+        .margin(15)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(xs, ys.clone())?;
+    chart
+        .configure_mesh()
+        .x_desc("versatility (smallest of the stability and reversal margins)")
+        .y_desc(goal)
+        .label_style(("sans-serif", 13))
+        .draw()?;
+    chart.draw_series(LineSeries::new(
+        [(0.0, ys.start), (0.0, ys.end)],
+        BLACK.mix(0.4),
+    ))?;
+    chart.draw_series(
+        points
+            .iter()
+            .filter(|p| !p.2)
+            .map(|p| Circle::new((p.0, p.1), 4, BLACK.mix(0.35).filled())),
+    )?;
+    let mut front: Vec<(f64, f64)> = points.iter().filter(|p| p.2).map(|p| (p.0, p.1)).collect();
+    front.sort_by(|a, b| a.0.total_cmp(&b.0));
+    chart.draw_series(LineSeries::new(front.iter().copied(), RED.stroke_width(2)))?;
+    chart.draw_series(front.iter().map(|p| Circle::new(*p, 5, RED.filled())))?;
+    root.present()?;
+    Ok(())
+}
+
+/// Writes `<prefix>.png` and `<prefix>.svg` of the speed–versatility trade-off (800×600),
+/// each atomically: (versatility, objective, on the front) per point.
+pub fn write_pareto(
+    points: &[(f64, f64, bool)],
+    goal: &str,
+    title: &str,
+    prefix: &Path,
+) -> Result<(PathBuf, PathBuf)> {
+    write_svg_and_png!(prefix, (800u32, 600u32), |root| draw_pareto(
+        root, points, goal, title
+    ))
+}

@@ -490,3 +490,146 @@ fn speed_objective_is_millimetres_per_second() {
     assert!((best - speed).abs() <= 1e-9 * speed.abs(), "{best} {speed}");
     assert!((best - p["blpc"].as_f64().unwrap()).abs() > 1e-3);
 }
+
+/// `--versatile` asks for stability about all three axes and reversal with completeness ≥ 0.9;
+/// `--pareto` writes every swimming evaluation with its versatility (the smallest of those two
+/// margins), and the points it marks as the front are exactly the non-dominated ones. Without a
+/// versatility margin `--pareto` is refused before any run.
+#[test]
+fn versatile_constraints_and_the_pareto_front() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("v");
+    let o = out.to_str().unwrap();
+    let small = [
+        "optimize",
+        "--fidelity",
+        "single",
+        "--budget",
+        "20",
+        "--starts",
+        "6",
+        "--cycles",
+        "2",
+    ];
+    let mut args = small.to_vec();
+    args.extend([
+        "--versatile",
+        "--bidirectional",
+        "0.5",
+        "--pareto",
+        "--out",
+        o,
+    ]);
+    magswim(&args);
+    let problem: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("problem.json")).unwrap()).unwrap();
+    assert_eq!(
+        problem["stability"]["axes"],
+        serde_json::json!(["x", "y", "z"])
+    );
+    assert_eq!(problem["bidirectional_min_completeness"], 0.9);
+    let (header, rows) = magswim::io::csv::read_rows(&out.join("pareto.csv"), false).unwrap();
+    assert!(header.ends_with(&["blpc".into(), "versatility".into(), "on_front".into()]));
+    let n = header.len();
+    let pts: Vec<(f64, f64, bool)> = rows
+        .iter()
+        .map(|r| {
+            (
+                r[n - 3].parse().unwrap(),
+                r[n - 2].parse().unwrap(),
+                &r[n - 1] == "true",
+            )
+        })
+        .collect();
+    assert!(pts.len() >= 5, "{} swimming points", pts.len());
+    for p in &pts {
+        let dominated = pts
+            .iter()
+            .any(|q| q.0 >= p.0 && q.1 >= p.1 && (q.0 > p.0 || q.1 > p.1));
+        assert_eq!(p.2, !dominated, "{p:?}");
+    }
+    assert!(out.join("pareto.png").exists() && out.join("pareto.md").exists());
+
+    let mut args = small.to_vec();
+    args.extend(["--stability-axes", "none", "--pareto", "--out", o]);
+    let bad = magswim(&args);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--pareto"));
+}
+
+/// `--space paper` searches the paper's non-dimensional space: L0/L, L/W, Mn ∈ [1, 500] and
+/// Fn ∈ [5, 30] with no coil limit, and the exported design has the Mn and Fn the search
+/// found; in the lab space Mn is not a variable (the coil limit is on the field).
+#[test]
+fn paper_space_varies_mn_and_fn() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p");
+    let args = [
+        "optimize",
+        "--space",
+        "paper",
+        "--fidelity",
+        "single",
+        "--budget",
+        "14",
+        "--starts",
+        "4",
+        "--cycles",
+        "2",
+        "--stability-axes",
+        "none",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let o = magswim(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let problem: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("problem.json")).unwrap()).unwrap();
+    let vars: Vec<(String, f64, f64)> = problem["variables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| {
+            (
+                v["name"].as_str().unwrap().to_string(),
+                v["lower"].as_f64().unwrap(),
+                v["upper"].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        vars,
+        [
+            ("l0_over_l", 0.1, 1.0),
+            ("aspect_ratio", 1.0, 8.0),
+            ("mn", 1.0, 500.0),
+            ("fn", 5.0, 30.0)
+        ]
+        .map(|(n, l, u)| (n.to_string(), l, u))
+        .to_vec()
+    );
+    assert!(problem["coil_max_mt"].is_null());
+    let best = &summary(&out)["best"]["x"];
+    let spec: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("best/spec.json")).unwrap())
+            .unwrap();
+    for (key, name) in [("mn", "mn"), ("fn", "fn")] {
+        let found = best[key].as_f64().unwrap();
+        let exported = spec["nondimensional"][name].as_f64().unwrap();
+        assert!(
+            (exported / found - 1.0).abs() < 1e-9,
+            "{key}: {exported} vs {found}"
+        );
+    }
+    let lab = magswim(&[
+        "optimize",
+        "--fidelity",
+        "single",
+        "--vary",
+        "mn=10:100",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!lab.status.success());
+    assert!(String::from_utf8_lossy(&lab.stderr).contains("--space paper"));
+}

@@ -8,7 +8,7 @@ use crate::error::InputError;
 use crate::optimize::job::run as run_job;
 use crate::optimize::problem::Goal;
 use crate::optimize::request::{
-    BUDGET, CYCLES, DEFAULT_DESIGN, FULL_BUDGET, Fidelity, Request, SEARCHES, STARTS, TOP,
+    BUDGET, CYCLES, DEFAULT_DESIGN, FULL_BUDGET, Fidelity, Request, SEARCHES, STARTS, Space, TOP,
 };
 use anyhow::Result;
 use clap::Args;
@@ -29,6 +29,11 @@ pub struct OptimizeArgs {
     /// Most full-model runs of a multi-fidelity search (the final check's included).
     #[arg(long, default_value_t = 20, allow_negative_numbers = true, value_parser = count(FULL_BUDGET.0, FULL_BUDGET.1))]
     pub full_budget: usize,
+    /// Search space: lab (the design file's [optimize] bounds, else L0/L, L/W and the field up
+    /// to the coil limit, in the design's material and fluid) or paper (L0/L, L/W, Mn ∈ [1, 500]
+    /// and Fn ∈ [5, 30], the paper's non-dimensional space; --vary still adds or replaces).
+    #[arg(long, value_enum, default_value = "lab")]
+    pub space: SpaceArg,
     /// What to maximize: blpc (body lengths per cycle) or speed (mm/s, blpc × L̄ × frequency:
     /// what a lab sees, so a faster or longer film can win at a lower blpc).
     #[arg(long, value_enum, default_value = "blpc")]
@@ -84,6 +89,14 @@ pub struct OptimizeArgs {
     /// Require on-the-fly reversal with at least this completeness (−blpc after/before).
     #[arg(long, value_name = "MIN", allow_negative_numbers = true)]
     pub bidirectional: Option<f64>,
+    /// Versatility as constraints: stable about all three axes and bi-directional on the fly
+    /// with completeness ≥ 0.9 (a larger --bidirectional is kept); overrides --stability-axes.
+    #[arg(long)]
+    pub versatile: bool,
+    /// Write the trade-off of speed against versatility over the evaluated designs
+    /// (pareto.csv, pareto.md, pareto.png/svg; the screening's, in a multi-fidelity search).
+    #[arg(long)]
+    pub pareto: bool,
     /// Points of the global start (a Halton sequence over the bounds), besides the design.
     #[arg(long, default_value_t = 40, allow_negative_numbers = true, value_parser = count(STARTS.0, STARTS.1))]
     pub starts: usize,
@@ -116,12 +129,25 @@ pub enum FidelityArg {
     Single,
 }
 
+/// The search space's preset.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum SpaceArg {
+    Lab,
+    Paper,
+}
+
 /// What the search maximizes.
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
 pub enum ObjectiveArg {
     Blpc,
     Speed,
 }
+
+/// The axes a versatile swimmer is stable about: roll, pitch and yaw.
+const VERSATILE_AXES: [char; 3] = ['x', 'y', 'z'];
+/// The least reversal completeness of a versatile swimmer (Step 12: bi-directional on the fly,
+/// completeness ≥ 0.9).
+const VERSATILE_COMPLETENESS: f64 = 0.9;
 
 /// `NAME=LO:HI`.
 fn parse_vary(text: &str) -> Result<Bound, InputError> {
@@ -138,7 +164,12 @@ fn parse_vary(text: &str) -> Result<Bound, InputError> {
 impl OptimizeArgs {
     /// The library request of these flags.
     fn request(&self) -> Result<Request, InputError> {
-        let stability = if self.stability_axes == "none" {
+        let stability = if self.versatile {
+            Some((
+                VERSATILE_AXES.to_vec(),
+                parse_angles(&self.stability_angles, "--stability-angles")?,
+            ))
+        } else if self.stability_axes == "none" {
             None
         } else {
             Some((
@@ -156,6 +187,10 @@ impl OptimizeArgs {
             goal: match self.objective {
                 ObjectiveArg::Blpc => Goal::Blpc,
                 ObjectiveArg::Speed => Goal::SpeedMmPerS,
+            },
+            space: match self.space {
+                SpaceArg::Lab => Space::Lab,
+                SpaceArg::Paper => Space::Paper,
             },
             full_budget: self.full_budget,
             confirm_tolerance: self.confirm_tolerance,
@@ -178,7 +213,15 @@ impl OptimizeArgs {
             coil_max_mt: self.coil_max_mt,
             stability,
             stability_tolerance: self.stability_tolerance,
-            bidirectional: self.bidirectional,
+            bidirectional: if self.versatile {
+                Some(
+                    self.bidirectional
+                        .map_or(VERSATILE_COMPLETENESS, |b| b.max(VERSATILE_COMPLETENESS)),
+                )
+            } else {
+                self.bidirectional
+            },
+            pareto: self.pareto,
             starts: self.starts,
             searches: self.searches,
             cycles: self.cycles.unwrap_or(if multi { 3 } else { 5 }),

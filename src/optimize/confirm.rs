@@ -7,6 +7,7 @@ use super::job::{Job, Opened, prepare_search};
 use super::multifidelity::{
     BUDGET_SPENT, Ending, FullRecord, Models, MultiFidelity, Run, Settings,
 };
+use super::pareto::write as write_pareto;
 use super::problem::{Evaluator, Outcome, Studies, SwimmerProblem};
 use super::report::{goal_name, search_space};
 use super::request::Request;
@@ -112,6 +113,19 @@ pub fn run(args: &Request, opened: Opened) -> Result<Job> {
         return Err(interrupted(&out, 0));
     }
     let screened = screened?.solver;
+    // The trade-off over the screening, written before the full model's turn.
+    let pareto = args
+        .pareto
+        .then(|| {
+            write_pareto(
+                &out,
+                &names,
+                &constraints,
+                &screened.records,
+                (goal_name(&problem), "the surrogate's screening"),
+            )
+        })
+        .transpose()?;
     let mut starts = vec![start];
     starts.extend(
         screened
@@ -188,6 +202,9 @@ pub fn run(args: &Request, opened: Opened) -> Result<Job> {
         "magswim_version": env!("CARGO_PKG_VERSION"),
         "command": std::env::args().collect::<Vec<_>>().join(" "),
     });
+    if let Some(p) = pareto {
+        summary["pareto"] = p;
+    }
     let confirmed = matches!(mf.end, Some(Ending::Confirmed(_)));
     if confirmed {
         let winner = problem.setup_at(&best.x);

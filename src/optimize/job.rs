@@ -3,10 +3,11 @@
 use super::baseline::baseline;
 use super::checkpoint::FileCheckpoint;
 use super::halton::halton;
+use super::pareto::write as write_pareto;
 use super::problem::Evaluator;
 use super::problem::SwimmerProblem;
-use super::report::{margins, report};
-use super::request::{Fidelity, Request};
+use super::report::{goal_name, margins, report};
+use super::request::{Fidelity, Request, Space};
 use super::search;
 use super::solver::{Objective, OptState, Settings, TrustRegion};
 use crate::design::Design;
@@ -102,11 +103,12 @@ fn open(args: &Request, state: &str) -> Result<Opened> {
         "model": args.model.name(),
         "fidelity": format!("{:?}", args.fidelity).to_lowercase(),
         "objective": args.goal,
+        "space": format!("{:?}", args.space).to_lowercase(),
         "confirm_tolerance": (args.fidelity == Fidelity::Multi).then_some(args.confirm_tolerance),
         "check_cycles": (args.fidelity == Fidelity::Multi).then_some(args.check_cycles),
         "variables": problem.variables,
         "constraints": constraints,
-        "coil_max_mt": coil,
+        "coil_max_mt": (args.space == Space::Lab).then_some(coil),
         "stability": problem.stability,
         "bidirectional_min_completeness": problem.bidirectional,
         "cycles": args.cycles,
@@ -283,6 +285,16 @@ fn single(args: &Request, opened: Opened) -> Result<Job> {
         "magswim_version": env!("CARGO_PKG_VERSION"),
         "command": std::env::args().collect::<Vec<_>>().join(" "),
     });
+    if args.pareto {
+        let source = format!("{} evaluations", args.model.name());
+        summary["pareto"] = write_pareto(
+            &out,
+            &names,
+            &constraints,
+            &s.records,
+            (goal_name(&problem), &source),
+        )?;
+    }
     let Some(best) = top.first() else {
         write_atomic(
             &out.join("summary.json"),

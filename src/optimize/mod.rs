@@ -7,6 +7,7 @@ pub mod confirm;
 pub mod halton;
 pub mod job;
 pub mod multifidelity;
+pub mod pareto;
 pub mod problem;
 pub mod qp;
 pub mod report;

@@ -25,6 +25,22 @@ pub const STARTS: (usize, usize) = (0, 10_000);
 pub const SEARCHES: (usize, usize) = (1, 100);
 pub const FULL_BUDGET: (usize, usize) = (6, 10_000);
 
+/// The paper's ranges of the magnetic and fluid numbers (SPEC: the maps span Mn up to 500 and
+/// Fn from 5 to 30); Mn starts at 1, as Mn = 0 is no field at all.
+pub const PAPER_MN: (f64, f64) = (1.0, 500.0);
+pub const PAPER_FN: (f64, f64) = (5.0, 30.0);
+
+/// The search space's preset.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Space {
+    /// What a lab varies: the design file's `[optimize]` bounds, else L0/L, L/W and the field
+    /// up to the coil's limit, in the design's own material and fluid.
+    Lab,
+    /// The paper's non-dimensional space: L0/L, L/W, Mn and Fn free in the paper's ranges (no
+    /// coil limit; the field and the viscosity follow from Mn and Fn).
+    Paper,
+}
+
 /// How the search uses the two models.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Fidelity {
@@ -46,6 +62,8 @@ pub struct Request {
     pub fidelity: Fidelity,
     /// What is maximized: blpc or the speed in mm/s.
     pub goal: Goal,
+    /// The preset of the search space.
+    pub space: Space,
     /// Most full-model runs of a multi-fidelity search.
     pub full_budget: usize,
     /// Confirmation of a multi-fidelity search: full-model blpc within this fraction of the
@@ -74,6 +92,8 @@ pub struct Request {
     pub stability_tolerance: f64,
     /// Smallest reversal completeness, if reversal is required.
     pub bidirectional: Option<f64>,
+    /// Write the speed–versatility trade-off over the search's evaluations ([`super::pareto`]).
+    pub pareto: bool,
     /// Points of the global start besides the design.
     pub starts: usize,
     /// Most local searches.
@@ -89,17 +109,17 @@ pub struct Request {
 }
 
 /// The default decision variables: L0/L ∈ [0.1, 1], L/W ∈ [1, 8], field ∈ [2 mT, coil max].
-fn default_variables(coil: f64) -> Vec<Bound> {
-    let b = |name: &str, lower, upper| Bound {
+fn default_variables(space: Space, coil: f64) -> Vec<Bound> {
+    let b = |name: &str, (lower, upper)| Bound {
         name: name.into(),
         lower,
         upper,
     };
-    vec![
-        b("l0_over_l", 0.1, 1.0),
-        b("aspect_ratio", 1.0, 8.0),
-        b("field_mt", 2.0, coil),
-    ]
+    let shape = [b("l0_over_l", (0.1, 1.0)), b("aspect_ratio", (1.0, 8.0))];
+    match space {
+        Space::Lab => [shape.to_vec(), vec![b("field_mt", (2.0, coil))]].concat(),
+        Space::Paper => [shape.to_vec(), vec![b("mn", PAPER_MN), b("fn", PAPER_FN)]].concat(),
+    }
 }
 
 impl Request {
@@ -160,13 +180,18 @@ impl Request {
         if !(coil > 0.0 && coil <= 10_000.0) {
             return Err(InputError::range("--coil-max-mt", coil, "(0, 10000] mT").into());
         }
-        let mut vars = space.vary.clone();
+        let lab = self.space == Space::Lab;
+        let mut vars = if lab {
+            space.vary.clone()
+        } else {
+            default_variables(Space::Paper, coil)
+        };
         for b in &self.vary {
             vars.retain(|o| o.name != b.name);
             vars.push(b.clone());
         }
         if vars.is_empty() {
-            vars = default_variables(coil);
+            vars = default_variables(Space::Lab, coil);
         }
         if vars.len() > 12 {
             return Err(InputError::invalid("--vary", "at most 12 decision variables").into());
@@ -175,14 +200,14 @@ impl Request {
         for v in &vars {
             let field = format!("--vary {}", v.name);
             parameters.push(v.check(&field)?);
-            if v.name == "mn" {
+            if v.name == "mn" && lab {
                 return Err(InputError::invalid(
                     field,
-                    "vary field_mt instead: the coil limit is on the field",
+                    "vary field_mt instead: the coil limit is on the field (or search the paper's non-dimensional space, --space paper)",
                 )
                 .into());
             }
-            if v.name == "field_mt" && v.upper > coil {
+            if v.name == "field_mt" && lab && v.upper > coil {
                 return Err(InputError::range(
                     format!("{field} upper bound"),
                     v.upper,
@@ -191,7 +216,7 @@ impl Request {
                 .into());
             }
         }
-        if !vars.iter().any(|v| v.name == "field_mt") && design.field.amplitude_mt > coil {
+        if lab && !vars.iter().any(|v| v.name == "field_mt") && design.field.amplitude_mt > coil {
             return Err(InputError::range(
                 "field.amplitude_mt",
                 design.field.amplitude_mt,
@@ -206,6 +231,13 @@ impl Request {
         });
         if let Some(dir) = &self.baseline {
             check_baseline(dir, &vars)?;
+        }
+        if self.pareto && stability.is_none() && self.bidirectional.is_none() {
+            return Err(InputError::invalid(
+                "--pareto",
+                "needs a versatility margin: a stability constraint (--stability-axes), --bidirectional or --versatile",
+            )
+            .into());
         }
         let least = self.starts + 1 + 2 * vars.len() + 1;
         if self.budget < least {
