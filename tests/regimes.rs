@@ -104,8 +104,10 @@ fn reversed_field_and_body_swim_mirrored() {
 /// Reversed on the fly, the head flips within a few hundredths of a period: a transient the
 /// default 100 steps per cycle do not resolve (the outcome changes with the step; the roll it
 /// excites then grows, tests/imperfection.rs). Resolved (400 steps per cycle; 1600 give the
-/// same to 1e-4), the carangiform reverses within one cycle to the mirrored speed: completeness
-/// 1 within 1e-3 (seen 0.99992; the rest is the roll excited by the 0.1° tilt). The
+/// same to 1e-4), the carangiform reverses to the mirrored speed: completeness 1 within 1e-3
+/// (seen 0.99973; the rest is the roll excited by the 0.1° tilt), within two cycles (the first
+/// reversed cycle overshoots to 1.13× the mirrored speed; with the beam's E I instead of the
+/// plate's stiffening it was within one). The
 /// finger-shaped film under a reversed rotation keeps its direction (not bi-directional, as in
 /// the paper's Table 1).
 #[test]
@@ -125,7 +127,7 @@ fn reversal_of_the_field() {
     .unwrap();
     assert!(r.reverses, "{r:?}");
     assert!((r.completeness - 1.0).abs() < 1e-3, "{r:?}");
-    assert!(r.cycles_to_reverse.unwrap() <= 1);
+    assert!(r.cycles_to_reverse.unwrap() <= 2, "{r:?}");
     let model = common::surrogate(&[]);
     let mut f = common::design("designs/finger-shaped.toml", &[]);
     f.set_mn(191.0).unwrap();

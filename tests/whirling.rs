@@ -2,9 +2,9 @@
 //! linear stability of its twirling tail (src/reference/whirling.rs).
 //!
 //! The reference brackets the free swimmer's head between two limits: clamped (the head holds
-//! the tail's tangent: Fn 1.505) and a pivot (the head, magnetized across the width, meets no
+//! the tail's tangent: Fn 1.507) and a pivot (the head, magnetized across the width, meets no
 //! magnetic torque when it tilts about its magnetization, so the tail's tangent is free to tilt
-//! towards the film normal, its soft direction: Fn 1.187). The surrogate's head is neither: it
+//! towards the film normal, its soft direction: Fn 1.190). The surrogate's head is neither: it
 //! follows the field about x and across the width, and only drag resists its tilt about the
 //! magnetization. On the surrogate it whirls between Fn 1.20 and 1.28 (seen: stable at 0.80,
 //! unstable at 0.85 of the clamped threshold, at 24 and 48 segments per L alike), 15–20 %
@@ -97,7 +97,7 @@ fn surrogate_whirls_between_the_pivot_and_the_clamp() {
     let d = common::design("designs/drag-induced.toml", &[]);
     let threshold = |end| whirling_fn(&d, &model.settings, end, 48).unwrap();
     let (pivot, clamped) = (threshold(DrivenEnd::Pivot), threshold(DrivenEnd::Clamped));
-    assert!((pivot - 1.187).abs() < 1e-3 && (clamped - 1.505).abs() < 1e-3);
+    assert!((pivot - 1.190).abs() < 1e-3 && (clamped - 1.507).abs() < 1e-3);
     let frames = model.settings.frames_per_cycle;
     let below = run(&model, frames, 0.9 * pivot, 12);
     let above = run(&model, frames, 1.1 * pivot, 12);

@@ -8,7 +8,7 @@ use super::multifidelity::{
     BUDGET_SPENT, Ending, FullRecord, Models, MultiFidelity, Run, Settings,
 };
 use super::pareto::write as write_pareto;
-use super::problem::{Evaluator, Outcome, Studies, SwimmerProblem};
+use super::problem::{Evaluator, Outcome, RunLog, Studies, SwimmerProblem};
 use super::report::{goal_name, search_space};
 use super::request::Request;
 use super::search;
@@ -153,9 +153,14 @@ pub fn run(args: &Request, opened: Opened) -> Result<Job> {
             MultiFidelity::new(s, starts)?
         }
     };
+    // The full model's runs are kept, so that the export reuses the confirmed design's run.
+    let full_runs = RunLog::default();
     let models = Models {
         cheap: surrogate,
-        full: Arc::new(on_full_model(&problem, None)),
+        full: Arc::new(SwimmerProblem {
+            runs: Some(full_runs.clone()),
+            ..on_full_model(&problem, None)
+        }),
         final_check: (problem.stability.is_some() || problem.bidirectional.is_some()).then(|| {
             Arc::new(Studies(on_full_model(&problem, Some(args.check_cycles))))
                 as Arc<dyn Evaluator>
@@ -208,7 +213,20 @@ pub fn run(args: &Request, opened: Opened) -> Result<Job> {
     let confirmed = matches!(mf.end, Some(Ending::Confirmed(_)));
     if confirmed {
         let winner = problem.setup_at(&best.x);
-        let predictions = predict(&winner, &BOTH_MODELS, args.cycles, all_threads())?;
+        let kept = full_runs
+            .lock()
+            .expect("no evaluation panics holding the log")
+            .iter()
+            .find(|(x, _)| *x == best.x)
+            .map(|(_, summary)| summary.clone());
+        let mut predictions = match kept {
+            Some(_) => predict(&winner, &[ModelKind::Surrogate], args.cycles, all_threads())?,
+            // Resumed in a new process: run it again.
+            None => predict(&winner, &BOTH_MODELS, args.cycles, all_threads())?,
+        };
+        if let Some(summary) = kept {
+            predictions.insert(ModelKind::Full.name().into(), summary);
+        }
         let mut extra = serde_json::Map::new();
         extra.insert(
             "confirmation".into(),

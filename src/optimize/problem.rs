@@ -7,11 +7,13 @@ use crate::numerics::parallel::Par;
 use crate::params::{Parameter, describe};
 use crate::setup::Setup;
 use crate::sim::metrics::regime_margins;
+use crate::sim::report::run_summary;
 use crate::sim::{ReversalProtocol, RunOptions, SimStatus, Simulator};
 use crate::study::reverse::reverse;
 use crate::study::stability::stability;
 use anyhow::Result;
 use serde::{Deserialize, Serialize};
+use std::sync::{Arc, Mutex};
 
 /// One evaluation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -77,7 +79,13 @@ pub struct SwimmerProblem {
     /// Parallelism of each evaluation's runs: [`Par::Seq`] when the optimizer evaluates its
     /// points in parallel, parallel for a single check (its tilts and runs side by side).
     pub par: Par,
+    /// If kept: the run summary ([`run_summary`]) of every evaluated point, so that an export
+    /// does not run a point again.
+    pub runs: Option<RunLog>,
 }
+
+/// Evaluated points and their run summaries.
+pub type RunLog = Arc<Mutex<Vec<(Vec<f64>, serde_json::Value)>>>;
 
 /// The studies of a swimmer problem alone (stability, reversal), as an evaluator: the expensive
 /// margins, for a check of one design. Its objective is 0.
@@ -195,6 +203,13 @@ impl Evaluator for SwimmerProblem {
             ..Default::default()
         };
         let out = sim.simulate(&design, &run)?;
+        if let Some(log) = &self.runs {
+            let label = self.setup_at(x).label();
+            let summary = run_summary(&label, &design, sim.name(), &out, self.cycles);
+            log.lock()
+                .expect("no evaluation panics holding the log")
+                .push((x.to_vec(), summary));
+        }
         let m = &out.metrics;
         let r = regime_margins(m, th);
         let mut constraints = vec![

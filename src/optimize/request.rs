@@ -262,6 +262,7 @@ impl Request {
             bidirectional: self.bidirectional,
             goal: self.goal,
             par: crate::numerics::parallel::Par::Seq,
+            runs: None,
         };
         // Every bound must give a design that loads: each variable at each bound, the others at
         // the middle of theirs.

@@ -6,6 +6,7 @@
 //! base rod, at their lateral offsets.
 use crate::design::{Design, FingerSpec, Outline, Part};
 use crate::rod::drag::DragCoefficients;
+use crate::rod::plate::plate_factor;
 use crate::rod::settings::RodSettings;
 use nalgebra::Vector3;
 
@@ -138,6 +139,9 @@ impl Builder<'_> {
                 / SAMPLES as f64;
             let area = w * h;
             let ea = e * area;
+            let plate = self.settings.plate_radius_over_l.map_or(1.0, |r| {
+                plate_factor(d.material.poisson_ratio, w, h, r * len)
+            });
             self.body.segs.push(SegmentData {
                 a: first_node + i,
                 b: first_node + i + 1,
@@ -151,7 +155,7 @@ impl Builder<'_> {
                 ),
                 bend: Vector3::new(
                     g * w * h.powi(3) / 3.0,
-                    e * w * h.powi(3) / 12.0,
+                    plate * e * w * h.powi(3) / 12.0,
                     e * h * w.powi(3) / 12.0,
                 ),
                 drag: DragCoefficients::ribbon(&self.settings.drag, len, w, h, d.viscosity()),

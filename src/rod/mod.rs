@@ -10,6 +10,7 @@ pub mod body;
 pub mod drag;
 pub mod energy;
 pub mod model;
+pub mod plate;
 pub mod settings;
 pub mod state;
 pub mod statics;

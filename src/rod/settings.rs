@@ -37,6 +37,11 @@ validated_settings! {
         pub contact_check_every: usize => count(1, 1_000_000),
         /// Body snapshots per cycle written with --out.
         pub frames_per_cycle: usize => count(1, 10_000),
+        /// Radius of curvature, over L, at which a wide film's anticlastic stiffening is taken
+        /// ([`crate::rod::plate`]: E I for a strip, up to E I/(1 − ν²) for a plate); absent:
+        /// the beam's E I.
+        #[serde(default)]
+        pub plate_radius_over_l: Option<f64> => optional_above(0.0, 1e3),
         /// Resistive-force coefficients.
         pub drag: DragSettings => nested(),
         /// The self-contact barrier between non-adjacent centreline nodes.

@@ -62,6 +62,7 @@ pub fn best_by_search(
         bidirectional: None,
         goal: Goal::EitherWay,
         par: crate::numerics::parallel::Par::Seq,
+        runs: None,
     };
     let inside = |v: f64, (lo, hi): (f64, f64)| v.clamp(lo, hi);
     let mut starts: Vec<Vec<f64>> = seeds
