@@ -26,6 +26,7 @@ use super::solver::{
 };
 use crate::design::Bound;
 use crate::io::atomic::write_atomic;
+use crate::numerics::parallel::{Par, all_threads};
 use anyhow::{Context, Result};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -319,7 +320,9 @@ impl MultiFidelity {
         self.incumbent.map(|k| &self.records[k])
     }
 
-    /// Runs the points `us` (unit box) on both models, in parallel, and records them.
+    /// Runs the points `us` (unit box) on both models and records them: as many at a time as
+    /// there are threads, one run per thread, and the remainder one after another on all
+    /// threads (a lone proposal would otherwise leave every core but one idle).
     fn run_points(
         &mut self,
         models: &Models,
@@ -328,14 +331,20 @@ impl MultiFidelity {
     ) -> Result<Vec<usize>> {
         let round = self.rounds.len() + 1;
         let xs: Vec<Vec<f64>> = us.iter().map(|(u, _, _)| self.to_x(u)).collect();
-        let outcomes: Vec<(Outcome, Outcome)> = xs
+        let both = |x: &Vec<f64>, par: Par| -> Result<(Outcome, Outcome)> {
+            let full = models.full.evaluate_on(x, par)?;
+            on_full();
+            Ok((full, models.cheap.evaluate(x)?))
+        };
+        let threads = rayon::current_num_threads().max(1);
+        let (together, alone) = xs.split_at(xs.len() - xs.len() % threads);
+        let mut outcomes: Vec<(Outcome, Outcome)> = together
             .par_iter()
-            .map(|x| {
-                let full = models.full.evaluate(x)?;
-                on_full();
-                Ok((full, models.cheap.evaluate(x)?))
-            })
+            .map(|x| both(x, Par::Seq))
             .collect::<Result<_>>()?;
+        for x in alone {
+            outcomes.push(both(x, all_threads())?);
+        }
         let mut idx = vec![];
         for (((u, role, predicted), x), (full, cheap)) in us.into_iter().zip(xs).zip(outcomes) {
             idx.push(self.records.len());

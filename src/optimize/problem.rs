@@ -34,6 +34,12 @@ pub trait Evaluator: Send + Sync {
     fn constraint_names(&self) -> Vec<String>;
     /// Evaluates the point `x` (one value per variable, within the bounds).
     fn evaluate(&self, x: &[f64]) -> Result<Outcome>;
+    /// Evaluates `x` with its runs' kernels on `par` (for a point evaluated alone, outside any
+    /// parallel loop); by default as [`Evaluator::evaluate`].
+    fn evaluate_on(&self, x: &[f64], par: Par) -> Result<Outcome> {
+        let _ = par;
+        self.evaluate(x)
+    }
 }
 
 /// What a swimmer problem maximizes.
@@ -97,7 +103,7 @@ impl Evaluator for Studies {
     }
     fn evaluate(&self, x: &[f64]) -> Result<Outcome> {
         let (design, sim) = self.0.setup_at(x).resolve(self.0.model)?;
-        let constraints = self.0.study_margins(&sim, &design)?;
+        let constraints = self.0.study_margins(&sim, &design, self.0.par)?;
         Ok(Outcome {
             objective: 0.0,
             feasible: constraints.iter().all(|&g| g >= 0.0),
@@ -146,8 +152,9 @@ impl SwimmerProblem {
         n
     }
 
-    /// The studies' margins of `design` on `sim`: stability against tilt and reversal.
-    fn study_margins(&self, sim: &Model, design: &Design) -> Result<Vec<f64>> {
+    /// The studies' margins of `design` on `sim`, run on `par`: stability against tilt and
+    /// reversal.
+    fn study_margins(&self, sim: &Model, design: &Design, par: Par) -> Result<Vec<f64>> {
         let mut margins = vec![];
         if let Some(s) = &self.stability {
             let st = stability(
@@ -157,7 +164,7 @@ impl SwimmerProblem {
                 &s.angles_deg,
                 self.cycles,
                 s.tolerance,
-                self.par,
+                par,
             )?;
             margins.push(capped(st.margin));
         }
@@ -169,7 +176,7 @@ impl SwimmerProblem {
                 (at, 2 * at),
                 ReversalProtocol::OnTheFly,
                 sim.thresholds().floppy_blpc,
-                self.par,
+                par,
             )?;
             margins.push(capped(r.completeness - min));
         }
@@ -195,11 +202,15 @@ impl Evaluator for SwimmerProblem {
     /// and propels from [`regime_margins`]; stability and bidirectional as in their studies.
     /// The runs use [`SwimmerProblem::par`].
     fn evaluate(&self, x: &[f64]) -> Result<Outcome> {
+        self.evaluate_on(x, self.par)
+    }
+
+    fn evaluate_on(&self, x: &[f64], par: Par) -> Result<Outcome> {
         let (design, sim) = self.setup_at(x).resolve(self.model)?;
         let th = sim.thresholds();
         let run = RunOptions {
             cycles: self.cycles,
-            par: self.par,
+            par,
             ..Default::default()
         };
         let out = sim.simulate(&design, &run)?;
@@ -218,7 +229,7 @@ impl Evaluator for SwimmerProblem {
             capped(r.follows_field),
             capped(r.propels),
         ];
-        constraints.extend(self.study_margins(&sim, &design)?);
+        constraints.extend(self.study_margins(&sim, &design, par)?);
         let stopped = matches!(out.status, SimStatus::Diverged);
         let objective = if m.blpc.is_finite() && !stopped {
             match self.goal {
