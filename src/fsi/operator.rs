@@ -80,7 +80,7 @@ impl LinOp<f64> for Jacobian<'_> {
         let (mut hv_single, stack) = faer::linalg::temp_mat_zeroed::<f32, _, _>(n, k, stack);
         let (mut product, _) = faer::linalg::temp_mat_zeroed::<f32, _, _>(n, k, stack);
         let (mut hv_single, mut product) = (hv_single.as_mat_mut(), product.as_mat_mut());
-        hv_single.copy_from(hv.as_ref().map(|v| *v as f32));
+        to_single(hv.as_ref(), hv_single.rb_mut(), Par::Seq);
         matmul(
             product.rb_mut(),
             Accum::Replace,
@@ -203,7 +203,7 @@ impl Preconditioner {
         for i in 0..self.dense.nrows() {
             self.dense[(i, i)] += jac.alpha;
         }
-        self.lu.lu = self.dense.as_ref().map(|v| *v as f32);
+        to_single(self.dense.as_ref(), self.lu.lu.as_mut(), self.par);
         self.lu.factor()?;
         self.alpha = jac.alpha;
         self.x_ref.copy_from_slice(x);
@@ -258,9 +258,18 @@ impl LinOp<f64> for Preconditioner {
         let (mut single, stack) =
             faer::linalg::temp_mat_zeroed::<f32, _, _>(rhs.nrows(), rhs.ncols(), stack);
         let mut single = single.as_mat_mut();
-        single.copy_from(out.as_ref().map(|v| *v as f32));
+        to_single(out.as_ref(), single.rb_mut(), Par::Seq);
         self.lu.solve_in_place(single.rb_mut(), stack);
-        out.copy_from(single.as_ref().map(|v| *v as f64));
+        for c in 0..out.ncols() {
+            for (o, v) in out
+                .rb_mut()
+                .col_mut(c)
+                .iter_mut()
+                .zip(single.as_ref().col(c).iter())
+            {
+                *o = *v as f64;
+            }
+        }
         self.rotate(out, false);
     }
     fn conj_apply(

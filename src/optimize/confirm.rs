@@ -92,8 +92,7 @@ pub fn run(args: &Request, opened: Opened) -> Result<Job> {
     let surrogate: Arc<dyn Evaluator> = Arc::new(problem.clone());
 
     // Screening: the surrogate over the whole box.
-    let lower: Vec<f64> = problem.variables.iter().map(|v| v.lower).collect();
-    let upper: Vec<f64> = problem.variables.iter().map(|v| v.upper).collect();
+    let (lower, upper) = problem.bounds();
     let (screen, checkpoint, bar) = prepare_search(
         args,
         &problem,

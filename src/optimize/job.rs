@@ -201,9 +201,10 @@ pub(super) fn prepare_search(
 ) -> Result<(TrustRegion, FileCheckpoint, ProgressBar)> {
     let mut starts = vec![start];
     starts.extend(halton(&problem.variables, args.starts));
+    let (lower, upper) = problem.bounds();
     let settings = Settings {
-        lower: problem.variables.iter().map(|v| v.lower).collect(),
-        upper: problem.variables.iter().map(|v| v.upper).collect(),
+        lower,
+        upper,
         budget: args.budget,
         searches: args.searches,
         ..Default::default()

@@ -135,6 +135,11 @@ impl SwimmerProblem {
             .collect()
     }
 
+    /// Lower and upper bounds of the variables.
+    pub fn bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        self.variables.iter().map(|v| (v.lower, v.upper)).unzip()
+    }
+
     /// The setup of point `x`.
     pub fn setup_at(&self, x: &[f64]) -> Setup {
         self.base.with(&self.point(x))
