@@ -3,7 +3,7 @@
 use super::{count, finish, stage};
 use crate::error::InputError;
 use crate::setup::Setup;
-use crate::study::verify::{BOTH_MODELS, sweep_cases, verify, write_files};
+use crate::study::verify::{BOTH_MODELS, agreement, paired_rows, sweep_cases, verify, write_files};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde_json::json;
@@ -12,8 +12,12 @@ use std::path::PathBuf;
 #[derive(Debug, Args)]
 pub struct VerifyArgs {
     /// Design files, or sweep directories (their best points by surrogate blpc are verified).
-    #[arg(required = true)]
+    #[arg(required_unless_present = "paired")]
     pub targets: Vec<PathBuf>,
+    /// Two sweeps of the same plan, one run on the surrogate and one on the full model: every
+    /// point of the pair compared, nothing rerun (repeatable).
+    #[arg(long, num_args = 2, value_names = ["SURROGATE_SWEEP", "FULL_SWEEP"])]
+    pub paired: Vec<PathBuf>,
     /// Points taken from each sweep directory: the K fastest that swam (steady or unsteady).
     #[arg(long, default_value_t = 5, allow_negative_numbers = true, value_parser = count(1, 10_000))]
     pub top: usize,
@@ -46,13 +50,17 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
             cases.push((t.display().to_string(), setup));
         }
     }
-    if cases.is_empty() {
+    if cases.is_empty() && args.paired.is_empty() {
         bail!(InputError::invalid(
             "targets",
             "no swimming (steady or unsteady) point to verify in the given sweeps"
         ));
     }
-    let (rows, agreement) = verify(&cases, cycles)?;
+    let (mut rows, _) = verify(&cases, cycles)?;
+    for pair in args.paired.chunks(2) {
+        rows.extend(paired_rows(&pair[0], &pair[1])?);
+    }
+    let agreement = agreement(&rows);
     let summary = json!({ "cycles": cycles, "rows": rows, "agreement": agreement });
     let od = stage(args.out.as_deref(), |od| write_files(&rows, &agreement, od))?;
     finish(od, &summary, args.json, || {
@@ -72,11 +80,15 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
             );
         }
         text + &format!(
-            "\nagreement: rank correlation {:.3}, mean |relative error| {:.3} (max {:.3}), same direction {:.0} %, same status {:.0} %",
+            "\nagreement over {} designs: median |ln(surrogate/full)| {:.3} (factor {:.2}), within 1.5x {:.0} %, within 2x {:.0} %, rank correlation {:.3}, same direction {:.0} % ({:.0} % where both swim), same status {:.0} %",
+            agreement.designs,
+            agreement.median_abs_log_ratio,
+            agreement.median_abs_log_ratio.exp(),
+            100.0 * agreement.within_factor_1_5,
+            100.0 * agreement.within_factor_2,
             agreement.rank_correlation,
-            agreement.mean_abs_relative_error,
-            agreement.max_abs_relative_error,
             100.0 * agreement.same_direction,
+            100.0 * agreement.same_direction_where_both_swim,
             100.0 * agreement.same_status
         )
     })

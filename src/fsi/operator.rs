@@ -2,6 +2,7 @@
 //! (one dense mobility product and one sparse Hessian product), and its preconditioner, a dense
 //! LU of J from an earlier configuration carried along by the body's rigid rotation since then.
 use crate::numerics::dense::{DenseLu, SingularPivot};
+use crate::numerics::so3::best_fit_rotation;
 use crate::shell::assembly::ShellAssembly;
 use crate::stokes::film::FilmQuadrature;
 use faer::dyn_stack::{MemStack, StackReq};
@@ -11,7 +12,7 @@ use faer::mat::AsMatMut;
 use faer::matrix_free::{LinOp, Precond};
 use faer::reborrow::ReborrowMut;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
-use nalgebra::{Matrix3, Rotation3, Vector3};
+use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
 /// J = α I + M G⁻¹ H with M the dense mobility (for the film hydrodynamics the collocation
@@ -138,26 +139,6 @@ impl std::fmt::Debug for Preconditioner {
             self.alpha, self.ready
         )
     }
-}
-
-/// Centroid of a point set.
-fn centroid(x: &[Vector3<f64>]) -> Vector3<f64> {
-    x.iter().sum::<Vector3<f64>>() / x.len() as f64
-}
-
-/// Best-fit rotation taking `from` onto `to` (Kabsch): with A = Σ (q − c)(p − c₀)ᵀ = U S Vᵀ,
-/// R = U diag(1, 1, det UVᵀ) Vᵀ maximizes tr(Rᵀ A).
-pub fn best_fit_rotation(from: &[Vector3<f64>], to: &[Vector3<f64>]) -> Rotation3<f64> {
-    let (c0, c1) = (centroid(from), centroid(to));
-    let a: Matrix3<f64> = from
-        .iter()
-        .zip(to)
-        .map(|(p, q)| (q - c1) * (p - c0).transpose())
-        .sum();
-    let svd = a.svd(true, true);
-    let (u, v_t) = (svd.u.expect("U"), svd.v_t.expect("Vᵀ"));
-    let d = (u * v_t).determinant().signum();
-    Rotation3::from_matrix_unchecked(u * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d)) * v_t)
 }
 
 impl Preconditioner {

@@ -1,11 +1,11 @@
 //! A swimming run of the full model: the stepper driven through the field protocol, with the
 //! metrics, regimes, frames and flow planes every model reports (see [`crate::sim`]).
 use crate::design::Design;
-use crate::fsi::operator::best_fit_rotation;
 use crate::fsi::settings::{FullSettings, Hydrodynamics};
 use crate::fsi::stepper::FsiState;
 use crate::fsi::{FsiOptions, FsiStepper, StepFailure};
 use crate::numerics::parallel::{Par, kernel};
+use crate::numerics::so3::best_fit_rotation;
 use crate::shell::assembly::ShellAssembly;
 use crate::shell::element::{ShellMaterial, magnetic_moment};
 use crate::shell::mesh::ShellMesh;

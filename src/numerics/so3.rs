@@ -75,6 +75,26 @@ pub fn inv_left_jacobian(psi: &Vector3<f64>) -> Matrix3<f64> {
     inv_right_jacobian(&(-psi))
 }
 
+/// Centroid of a point set.
+pub fn centroid(x: &[Vector3<f64>]) -> Vector3<f64> {
+    x.iter().sum::<Vector3<f64>>() / x.len() as f64
+}
+
+/// Best-fit rotation taking `from` onto `to` (Kabsch): with A = Σ (q − c)(p − c₀)ᵀ = U S Vᵀ,
+/// R = U diag(1, 1, det UVᵀ) Vᵀ maximizes tr(Rᵀ A).
+pub fn best_fit_rotation(from: &[Vector3<f64>], to: &[Vector3<f64>]) -> Rotation3<f64> {
+    let (c0, c1) = (centroid(from), centroid(to));
+    let a: Matrix3<f64> = from
+        .iter()
+        .zip(to)
+        .map(|(p, q)| (q - c1) * (p - c0).transpose())
+        .sum();
+    let svd = a.svd(true, true);
+    let (u, v_t) = (svd.u.expect("U"), svd.v_t.expect("Vᵀ"));
+    let d = (u * v_t).determinant().signum();
+    Rotation3::from_matrix_unchecked(u * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d)) * v_t)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

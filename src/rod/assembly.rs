@@ -2,13 +2,18 @@
 //!
 //! Unknowns come in blocks of three: node positions (blocks 0..n_nodes) then segment rotation
 //! increments. The sparsity pattern is fixed by the body's topology; a reverse Cuthill–McKee
-//! order of the blocks, computed once, makes the Jacobian banded for the LU solve.
+//! order of the blocks, computed once, makes the Jacobian banded for the LU solve. Non-local drag
+//! adds a dense term over all blocks, and the solve is then a dense LU.
 use crate::numerics::banded::{BandedError, BandedLu, reverse_cuthill_mckee};
+use crate::numerics::dense::DenseLu;
 use crate::numerics::local::Local;
+use crate::numerics::parallel::Par;
 use crate::rod::body::RodBody;
 use crate::rod::energy;
 use crate::rod::state::RodState;
 use crate::sim::contact::SelfContact;
+use faer::Mat;
+use faer::dyn_stack::{MemBuffer, MemStack};
 use nalgebra::{Matrix3, Vector3};
 
 /// Residual, Jacobian and solver workspace for one body.
@@ -31,6 +36,10 @@ pub struct Assembly {
     position: Vec<usize>,
     lu: BandedLu,
     rhs: Vec<f64>,
+    /// A dense Jacobian term over all blocks (block order), set by non-local drag: the solve
+    /// is then a dense LU of the whole Jacobian.
+    pub dense: Option<Mat<f64>>,
+    dense_lu: Option<DenseLu>,
 }
 
 const NONE: u32 = u32::MAX;
@@ -127,6 +136,8 @@ impl Assembly {
             slot,
             pairs,
             lu,
+            dense: None,
+            dense_lu: None,
         }
     }
 
@@ -221,6 +232,9 @@ impl Assembly {
 
     /// Solves J δ = −r with fixed blocks held at δ = 0; returns δ per block.
     pub fn solve(&mut self, delta: &mut [Vector3<f64>]) -> Result<(), BandedError> {
+        if self.dense.is_some() {
+            return self.solve_dense(delta);
+        }
         self.factor()?;
         for (i, g) in self.grad.iter().enumerate() {
             let g = if self.fixed[i] { Vector3::zeros() } else { -g };
@@ -231,6 +245,47 @@ impl Assembly {
         for (i, d) in delta.iter_mut().enumerate() {
             let p = 3 * self.position[i];
             *d = Vector3::new(self.rhs[p], self.rhs[p + 1], self.rhs[p + 2]);
+        }
+        Ok(())
+    }
+
+    /// [`Assembly::solve`] with the dense term: the whole Jacobian in block order, LU.
+    fn solve_dense(&mut self, delta: &mut [Vector3<f64>]) -> Result<(), BandedError> {
+        let (dense, lu) = (
+            self.dense.as_ref().expect("dense term"),
+            self.dense_lu
+                .get_or_insert_with(|| DenseLu::new(3 * self.n_blocks, Par::Seq)),
+        );
+        lu.lu.copy_from(dense);
+        for (k, &(i, j)) in self.pairs.iter().enumerate() {
+            for r in 0..3 {
+                for c in 0..3 {
+                    lu.lu[(3 * i + r, 3 * j + c)] += self.hess[k][(r, c)];
+                }
+            }
+        }
+        let mut rhs = Mat::<f64>::zeros(3 * self.n_blocks, 1);
+        for (i, g) in self.grad.iter().enumerate() {
+            if self.fixed[i] {
+                for r in 0..3 {
+                    for c in 0..3 * self.n_blocks {
+                        lu.lu[(3 * i + r, c)] = 0.0;
+                        lu.lu[(c, 3 * i + r)] = 0.0;
+                    }
+                    lu.lu[(3 * i + r, 3 * i + r)] = 1.0;
+                }
+            } else {
+                for r in 0..3 {
+                    rhs[(3 * i + r, 0)] = -g[r];
+                }
+            }
+        }
+        lu.factor()
+            .map_err(|p| BandedError::Singular { column: p.index })?;
+        let mut mem = MemBuffer::new(lu.solve_scratch(1));
+        lu.solve_in_place(rhs.as_mut(), MemStack::new(&mut mem));
+        for (i, d) in delta.iter_mut().enumerate() {
+            *d = Vector3::new(rhs[(3 * i, 0)], rhs[(3 * i + 1, 0)], rhs[(3 * i + 2, 0)]);
         }
         Ok(())
     }

@@ -4,6 +4,8 @@ use crate::numerics::so3::exp;
 use crate::rod::assembly::Anchor;
 use crate::rod::body::{Bend, RodBody};
 use crate::rod::drag::rigid_resistance;
+use crate::rod::film_drag::FilmDrag;
+use crate::rod::settings::RodHydrodynamics;
 use crate::rod::settings::RodSettings;
 use crate::rod::state::RodState;
 use crate::rod::statics::solve_static;
@@ -144,6 +146,25 @@ impl Swimmer for RodSwimmer<'_> {
     }
 }
 
+impl RodModel {
+    /// The film hydrodynamics of `design` on `body`, if the settings ask for them.
+    fn film(&self, design: &Design, body: &RodBody) -> Result<Option<FilmDrag>, SimError> {
+        match self.settings.hydrodynamics {
+            RodHydrodynamics::Rft => Ok(None),
+            RodHydrodynamics::Film => {
+                FilmDrag::new(design, body, self.settings.film_element_over_l)
+                    .map(Some)
+                    .map_err(|e| {
+                        SimError::Input(crate::error::InputError::invalid(
+                            "surrogate.film_element_over_l",
+                            e,
+                        ))
+                    })
+            }
+        }
+    }
+}
+
 impl Simulator for RodModel {
     fn name(&self) -> &'static str {
         "surrogate"
@@ -164,6 +185,10 @@ impl Simulator for RodModel {
             s.newton_max_iter,
         )
         .map_err(|e| SimError::Setup(format!("{e:?}")))?;
+        let film = self.film(design, &body)?;
+        if let Some(film) = &film {
+            stepper = stepper.with_film(film);
+        }
         let reference = RodState::reference(&body, nalgebra::Rotation3::identity()).x;
         if let Some(contact) = SelfContact::of(&s.contact, design, reference) {
             stepper = stepper.with_contact(contact);
@@ -248,6 +273,10 @@ impl Simulator for RodModel {
     fn resistance(&self, design: &Design) -> Result<Matrix6<f64>, SimError> {
         let body = RodBody::new(design, &self.settings);
         let q = RodState::reference(&body, nalgebra::Rotation3::identity());
-        Ok(rigid_resistance(&body, &q, &q.centroid(&body)))
+        let center = q.centroid(&body);
+        match self.film(design, &body)? {
+            Some(film) => film.rigid_resistance(&q, &center).map_err(SimError::Setup),
+            None => Ok(rigid_resistance(&body, &q, &center)),
+        }
     }
 }

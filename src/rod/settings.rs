@@ -42,7 +42,11 @@ validated_settings! {
         /// the beam's E I.
         #[serde(default)]
         pub plate_radius_over_l: Option<f64> => optional_above(0.0, 1e3),
-        /// Resistive-force coefficients.
+        /// How the fluid acts on the rod.
+        pub hydrodynamics: RodHydrodynamics => any(),
+        /// Element size of the mesh the `film` hydrodynamics carry, over L.
+        pub film_element_over_l: f64 => above(0.0, 1.0),
+        /// Resistive-force coefficients (the `rft` hydrodynamics).
         pub drag: DragSettings => nested(),
         /// The self-contact barrier between non-adjacent centreline nodes.
         pub contact: ContactSettings => nested(),
@@ -75,4 +79,15 @@ validated_settings! {
         /// Smallest ln(L/r) used, so that short wide bodies keep positive coefficients.
         pub min_log: f64 => above(0.0, 100.0),
     }
+}
+
+/// The surrogate's hydrodynamics.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum RodHydrodynamics {
+    /// Local resistive-force theory of a ribbon ([`crate::rod::drag`]).
+    Rft,
+    /// The full model's single layer on a coarse mesh carried by the rod
+    /// ([`crate::rod::film_drag`]): the film's width and the interaction of its parts.
+    Film,
 }

@@ -12,14 +12,17 @@
 //!
 //! Phase order of one Newton iteration: conservative terms (energy.rs), then drag (this file),
 //! then the linear solve (assembly.rs), then the update of positions and frames.
+use crate::numerics::so3::inv_left_jacobian;
 use crate::numerics::so3::{exp, log};
 use crate::rod::assembly::Assembly;
 use crate::rod::body::RodBody;
 use crate::rod::drag::{SegmentDrag, segment_drag};
+use crate::rod::film_drag::{FilmDrag, FilmWork};
 use crate::rod::state::RodState;
 use crate::sim::bdf2::{self, StepHistory};
 use crate::sim::contact::SelfContact;
-use nalgebra::{Rotation3, Vector3};
+use faer::Mat;
+use nalgebra::{Matrix3, Rotation3, Vector3};
 
 /// Largest rotation of a segment frame in one Newton update [rad]; a longer update is
 /// shortened (the rotations' linearization holds for small turns).
@@ -55,7 +58,9 @@ pub struct Stepper<'a> {
     /// Local error estimate of the last step (position relative to L, or frame turn [rad],
     /// whichever is larger), if it had two steps of history.
     pub error_estimate: Option<f64>,
-    drag: Vec<SegmentDrag>,
+    drag: Frozen,
+    /// The film hydrodynamics, if the drag is non-local.
+    film: Option<(&'a FilmDrag, FilmWork)>,
     delta: Vec<Vector3<f64>>,
     newton_tol: f64,
     max_iter: usize,
@@ -69,6 +74,14 @@ pub struct Stepper<'a> {
     last_update: (f64, f64),
     /// The self-contact barrier between the centreline nodes.
     contact: Option<SelfContact>,
+}
+
+/// The drag operator frozen at a step's predictor.
+enum Frozen {
+    /// Per segment (RFT).
+    Local(Vec<SegmentDrag>),
+    /// The generalized resistance over all blocks ([`FilmDrag::resistance`]).
+    Film(Mat<f64>),
 }
 
 /// Coefficients of q̇ ≈ c1 (q − q_n) − c0 (q_n − q_{n−1}).
@@ -100,7 +113,8 @@ impl<'a> Stepper<'a> {
             },
             error_estimate: None,
             state,
-            drag: Vec::new(),
+            drag: Frozen::Local(Vec::new()),
+            film: None,
             delta: vec![Vector3::zeros(); nb],
             newton_tol,
             max_iter,
@@ -125,6 +139,12 @@ impl<'a> Stepper<'a> {
         self
     }
 
+    /// Takes the drag from the film hydrodynamics `film` instead of RFT.
+    pub fn with_film(mut self, film: &'a FilmDrag) -> Self {
+        self.film = Some((film, film.work()));
+        self
+    }
+
     /// Marks node `k` as prescribed (moved by the caller, not by the solver).
     pub fn fix_node(&mut self, k: usize) {
         self.asm.fixed[k] = true;
@@ -135,8 +155,15 @@ impl<'a> Stepper<'a> {
         self.asm.anchors.push(anchor);
     }
 
-    fn freeze_drag(&mut self, predictor: &RodState) {
-        self.drag = segment_drag(self.body, predictor);
+    fn freeze_drag(&mut self, predictor: &RodState) -> Result<(), StepFailure> {
+        self.drag = match &mut self.film {
+            None => Frozen::Local(segment_drag(self.body, predictor)),
+            Some((film, work)) => Frozen::Film(
+                film.resistance(predictor, work)
+                    .map_err(StepFailure::LinearSolve)?,
+            ),
+        };
+        Ok(())
     }
 
     /// Advances from t_n to `t_new` = t_n + `dt` in field `b` [T] at `t_new`. With `bdf2` false (or
@@ -178,7 +205,7 @@ impl<'a> Stepper<'a> {
             }
             _ => qn.clone(),
         };
-        self.freeze_drag(&q);
+        self.freeze_drag(&q)?;
         if let Some(tg) = target {
             for (i, fixed) in self.asm.fixed.iter().enumerate() {
                 if *fixed {
@@ -343,12 +370,46 @@ impl<'a> Stepper<'a> {
         s: Scheme,
         nn: usize,
     ) {
+        if let (Frozen::Film(r), Some((film, _))) = (&self.drag, &self.film) {
+            let blocks = film.blocks();
+            let (v, theta) = self.rates(q, qn, prev_x, s, blocks);
+            let rv = r * &v;
+            let nb = self.asm.n_blocks();
+            // ∂(rate of block b)/∂(its unknown): c1 for a node, c1 J_l⁻¹(θ) for a frame.
+            let dv: Vec<Matrix3<f64>> = blocks
+                .iter()
+                .map(|&b| match b.checked_sub(nn) {
+                    None => Matrix3::identity() * s.c1,
+                    Some(e) => inv_left_jacobian(&theta[e]) * s.c1,
+                })
+                .collect();
+            let dense = self
+                .asm
+                .dense
+                .get_or_insert_with(|| Mat::zeros(3 * nb, 3 * nb));
+            for (i, &bi) in blocks.iter().enumerate() {
+                self.asm.grad[bi] +=
+                    Vector3::new(rv[(3 * i, 0)], rv[(3 * i + 1, 0)], rv[(3 * i + 2, 0)]);
+                for (j, (&bj, d)) in blocks.iter().zip(&dv).enumerate() {
+                    let rij = Matrix3::from_fn(|a, b| r[(3 * i + a, 3 * j + b)]) * d;
+                    for a in 0..3 {
+                        for b in 0..3 {
+                            dense[(3 * bi + a, 3 * bj + b)] = rij[(a, b)];
+                        }
+                    }
+                }
+            }
+            return;
+        }
+        let Frozen::Local(drag) = &self.drag else {
+            unreachable!("film drag handled above")
+        };
         for (e, seg) in self.body.segs.iter().enumerate() {
             let (a, b) = (seg.a, seg.b);
             let va = Self::velocity(&q.x[a], &qn.x[a], prev_x.map(|p| &p[a]), s);
             let vb = Self::velocity(&q.x[b], &qn.x[b], prev_x.map(|p| &p[b]), s);
             let (omega, theta) = self.spin_rate(&q.r[e], &qn.r[e], e, s);
-            let lin = self.drag[e].linearize(&((va + vb) * 0.5), &omega, &theta, s.c1);
+            let lin = drag[e].linearize(&((va + vb) * 0.5), &omega, &theta, s.c1);
             self.asm.grad[a] -= lin.force * 0.5;
             self.asm.grad[b] -= lin.force * 0.5;
             self.asm.grad[nn + e] -= lin.torque;
@@ -363,6 +424,33 @@ impl<'a> Stepper<'a> {
         }
     }
 
+    /// The rates of `blocks` (node velocities, segment spin rates) as one column, and every
+    /// segment's rotation increment θ = log(R Rₙᵀ).
+    fn rates(
+        &self,
+        q: &RodState,
+        qn: &RodState,
+        prev_x: Option<&[Vector3<f64>]>,
+        s: Scheme,
+        blocks: &[usize],
+    ) -> (Mat<f64>, Vec<Vector3<f64>>) {
+        let nn = q.x.len();
+        let spins: Vec<_> = (0..q.r.len())
+            .map(|e| self.spin_rate(&q.r[e], &qn.r[e], e, s))
+            .collect();
+        let mut v = Mat::zeros(3 * blocks.len(), 1);
+        for (k, &b) in blocks.iter().enumerate() {
+            let vb = match b.checked_sub(nn) {
+                None => Self::velocity(&q.x[b], &qn.x[b], prev_x.map(|p| &p[b]), s),
+                Some(e) => spins[e].0,
+            };
+            for c in 0..3 {
+                v[(3 * k + c, 0)] = vb[c];
+            }
+        }
+        (v, spins.into_iter().map(|(_, theta)| theta).collect())
+    }
+
     fn fluid_load(
         &self,
         q: &RodState,
@@ -370,12 +458,21 @@ impl<'a> Stepper<'a> {
         prev_x: Option<&[Vector3<f64>]>,
         s: Scheme,
     ) -> (Vector3<f64>, Vector3<f64>) {
+        let drag = match (&self.drag, &self.film) {
+            (Frozen::Film(r), Some((film, _))) => {
+                let (v, _) = self.rates(q, qn, prev_x, s, film.blocks());
+                let load: Vec<f64> = (r * &v).col(0).iter().map(|x| -x).collect();
+                return film.net_load(q, &load, &Vector3::zeros());
+            }
+            (Frozen::Local(drag), _) => drag,
+            (Frozen::Film(_), None) => unreachable!("film drag without its film"),
+        };
         let (mut force, mut torque) = (Vector3::zeros(), Vector3::zeros());
         for (e, seg) in self.body.segs.iter().enumerate() {
             let va = Self::velocity(&q.x[seg.a], &qn.x[seg.a], prev_x.map(|p| &p[seg.a]), s);
             let vb = Self::velocity(&q.x[seg.b], &qn.x[seg.b], prev_x.map(|p| &p[seg.b]), s);
             let (omega, _) = self.spin_rate(&q.r[e], &qn.r[e], e, s);
-            let (f, tq) = self.drag[e].load(&((va + vb) * 0.5), &omega);
+            let (f, tq) = drag[e].load(&((va + vb) * 0.5), &omega);
             let mid = (q.x[seg.a] + q.x[seg.b]) * 0.5;
             force += f;
             torque += mid.cross(&f) + tq;

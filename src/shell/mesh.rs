@@ -117,11 +117,38 @@ pub enum MeshError {
     },
 }
 
-/// Meshes a validated design with target element size `h_e` [m].
+/// How fine a mesh must be across each part, whatever the requested element size.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Grading {
+    /// Elements across every part, at the least (even keeps a criss-cross grid mirror-symmetric).
+    pub min_across: f64,
+    /// Largest length of an element along x over its width across.
+    pub max_aspect: f64,
+    /// Element width across over the requested element size (before `min_across`).
+    pub across_over_along: f64,
+}
+
+impl Grading {
+    /// The shell's: at least four elements across every part (three are needed to resolve a
+    /// part's bending and the flow across it; four keeps the grid symmetric), elements at most
+    /// twice as long as they are wide.
+    pub const SHELL: Grading = Grading {
+        min_across: 4.0,
+        max_aspect: 2.0,
+        across_over_along: 1.0,
+    };
+}
+
+/// Meshes a validated design with target element size `h_e` [m] and the shell's grading.
 ///
 /// Errors if `element_size` is not finite and positive or exceeds the width (the flap width for
 /// a finger), if the mesh would have more than 200 000 triangles, or if the geometry has no area.
 pub fn mesh_design(design: &Design, element_size: f64) -> Result<ShellMesh, MeshError> {
+    mesh_graded(design, element_size, Grading::SHELL)
+}
+
+/// [`mesh_design`] with grading `g` across the parts.
+pub fn mesh_graded(design: &Design, element_size: f64, g: Grading) -> Result<ShellMesh, MeshError> {
     let (l, w) = (design.length(), design.width());
     for (field, value) in [
         ("geometry.length_mm", l),
@@ -140,8 +167,8 @@ pub fn mesh_design(design: &Design, element_size: f64) -> Result<ShellMesh, Mesh
         (Outline::Rectangle, _) => {
             check_size(h, w, "at most the width W")?;
             let mut flat = Flat::default();
-            let (hx, hy) = across(h, w);
-            let (nx, ny) = (cells(l, hx), cells(w, hy).max(MIN_ACROSS));
+            let (hx, hy) = across(h, w, g);
+            let (nx, ny) = (cells(l, hx), cells(w, hy).max(g.min_across));
             check_budget(2.0 * nx * ny, h)?;
             flat.block(
                 &linspace(0.0, l, nx),
@@ -154,9 +181,9 @@ pub fn mesh_design(design: &Design, element_size: f64) -> Result<ShellMesh, Mesh
         }
         (Outline::Ellipse, _) => {
             check_size(h, w, "at most the width W")?;
-            ellipse(l, w, h)?
+            ellipse(l, w, h, g)?
         }
-        (Outline::Finger, Some(spec)) => finger(l, w, spec, h)?,
+        (Outline::Finger, Some(spec)) => finger(l, w, spec, h, g)?,
         (Outline::Finger, None) => {
             return Err(MeshError::Geometry {
                 field: "geometry.finger",
@@ -268,16 +295,11 @@ fn check_budget(triangles: f64, h: f64) -> Result<(), MeshError> {
 
 /// Number of cells of size at most `h` across `length` (as f64, at least 1), tolerant to
 /// round-off so that `h = length / n` gives n.
-/// Elements across every part of a film, at the least: three are needed to resolve a part's
-/// bending and flow across it, and an even count keeps a criss-cross grid mirror-symmetric
-/// across the part (its diagonals alternate with the parity of the cell).
-const MIN_ACROSS: f64 = 4.0;
-
-/// Element sizes along and across a part of width `width` for a requested size `h`: at least
-/// [`MIN_ACROSS`] elements across, and elements at most twice as long as they are wide.
-fn across(h: f64, width: f64) -> (f64, f64) {
-    let hy = h.min(width / MIN_ACROSS);
-    (h.min(2.0 * hy), hy)
+/// Element sizes along and across a part of width `width` for a requested size `h` and grading
+/// `g`.
+fn across(h: f64, width: f64, g: Grading) -> (f64, f64) {
+    let hy = (h * g.across_over_along).min(width / g.min_across);
+    (h.min(g.max_aspect * hy), hy)
 }
 
 fn cells(length: f64, h: f64) -> f64 {
@@ -368,7 +390,7 @@ impl Flat {
 }
 
 /// The finger outline: base block, then the three flap blocks sharing its rear column.
-fn finger(l: f64, w: f64, spec: &FingerSpec, h: f64) -> Result<Flat, MeshError> {
+fn finger(l: f64, w: f64, spec: &FingerSpec, h: f64, g: Grading) -> Result<Flat, MeshError> {
     let (bl, gap) = (spec.base_length, spec.gap);
     if !(bl > 0.0 && bl < 1.0) {
         return Err(MeshError::Geometry {
@@ -390,10 +412,10 @@ fn finger(l: f64, w: f64, spec: &FingerSpec, h: f64) -> Result<Flat, MeshError> 
     let flap_w = spec.flap_width() * w;
     check_size(h, w, "at most the width W")?;
     // The flaps set the grid: the base shares their y-lines.
-    let (hx, hy) = across(h, flap_w);
+    let (hx, hy) = across(h, flap_w, g);
     let x_joint = (1.0 - bl) * l;
     let (nx_flap, nx_base) = (cells(x_joint, hx), cells(l - x_joint, hx));
-    let ny_flap = cells(flap_w, hy).max(MIN_ACROSS);
+    let ny_flap = cells(flap_w, hy).max(g.min_across);
     let ny_gap = if gap > 0.0 { cells(gap * w, hy) } else { 0.0 };
     let ny_base = 3.0 * ny_flap + 2.0 * ny_gap;
     check_budget(2.0 * (nx_base * ny_base + 3.0 * nx_flap * ny_flap), h)?;
@@ -509,14 +531,15 @@ fn hinges(triangles: &[[usize; 3]]) -> (Vec<[usize; 4]>, Vec<[usize; 2]>) {
 // Ellipse: constrained Delaunay refinement (spade) of an inscribed polygon.
 // ---------------------------------------------------------------------------------------------
 
-/// The ellipse outline meshed by constrained Delaunay refinement at target size min(h, W/2).
-fn ellipse(l: f64, w: f64, h: f64) -> Result<Flat, MeshError> {
+/// The ellipse outline meshed by constrained Delaunay refinement at target size
+/// min(h, W/min_across).
+fn ellipse(l: f64, w: f64, h: f64, g: Grading) -> Result<Flat, MeshError> {
     let shape = Ellipse {
         centre: Vector2::new(0.5 * l, 0.0),
         a: 0.5 * l,
         b: 0.5 * w,
     };
-    let size = h.min(w / MIN_ACROSS);
+    let size = (h * g.across_over_along).min(w / g.min_across);
     let area = std::f64::consts::PI * shape.a * shape.b;
     check_budget(ELLIPSE_DENSITY * area / (size * size), h)?;
     let boundary: Vec<_> = shape

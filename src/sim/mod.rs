@@ -188,6 +188,11 @@ impl SimStatus {
         }
     }
 
+    /// The film swims: steady or unsteady.
+    pub fn swims(self) -> bool {
+        matches!(self, SimStatus::Steady | SimStatus::Unsteady)
+    }
+
     /// The run stopped before its last cycle (self-contact or divergence).
     pub fn stopped_early(self) -> bool {
         matches!(self, SimStatus::SelfContact | SimStatus::Diverged)

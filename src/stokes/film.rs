@@ -107,6 +107,9 @@ pub struct FilmQuadrature {
     pub node_weight: Vec<f64>,
     /// The factored s-weighted mass matrix G (one component; the same for x, y, z).
     mass: SparseFactor,
+    /// Per triangle, ∫_t φ_j φ_k s dA / A_t (j, k its vertices): the mass matrix at any
+    /// configuration, triangle by triangle.
+    local_mass: Vec<[[f64; 3]; 3]>,
     /// Mean edge length of the reference mesh [m].
     pub mean_edge: f64,
     /// Triangles whose centroid is within this distance of a target are integrated in full [m].
@@ -174,6 +177,18 @@ fn area(x: &[Vector3<f64>], t: &[usize; 3]) -> f64 {
 impl FilmQuadrature {
     /// The quadrature of the film with reference nodes `reference` [m] and `triangles`.
     pub fn new(reference: &[Vector3<f64>], triangles: &[[usize; 3]]) -> Result<Self, SolveError> {
+        Self::with_orders(reference, triangles, GRADED, GRADED_NEAR)
+    }
+
+    /// [`FilmQuadrature::new`] with `graded` × `graded` Gauss points in the Duffy rules where
+    /// the integrand is singular after the map (edge triangles) and `smooth` × `smooth` where it
+    /// is smooth.
+    pub fn with_orders(
+        reference: &[Vector3<f64>],
+        triangles: &[[usize; 3]],
+        graded: usize,
+        smooth: usize,
+    ) -> Result<Self, SolveError> {
         // Boundary edges: those of a single triangle.
         let mut count: BTreeMap<(usize, usize), usize> = BTreeMap::new();
         for t in triangles {
@@ -238,15 +253,11 @@ impl FilmQuadrature {
                     dunavant4()
                 }
             };
-            rules.push(weigh(t, rule(GRADED)));
-            near_rules.push(weigh(t, rule(GRADED_NEAR)));
+            rules.push(weigh(t, rule(graded)));
+            near_rules.push(weigh(t, rule(smooth)));
             // At its own vertex the Duffy map cancels the target's 1/r; what is left is smooth
             // unless s is singular on the triangle (an edge triangle).
-            let n = if on_edge_triangle {
-                GRADED
-            } else {
-                GRADED_NEAR
-            };
+            let n = if on_edge_triangle { graded } else { smooth };
             apex.push([0, 1, 2].map(|k| weigh(t, graded_duffy(k, n))));
         }
         let ref_area: Vec<f64> = triangles.iter().map(|t| area(reference, t)).collect();
@@ -284,6 +295,14 @@ impl FilmQuadrature {
             }
         }
         let mass = SparseLu::new(n, &entries)?.factor(&values)?;
+        let local_mass = rules
+            .iter()
+            .map(|rule| {
+                [0, 1, 2].map(|j| {
+                    [0, 1, 2].map(|k| rule.iter().map(|q| q.w * q.bary[j] * q.bary[k]).sum())
+                })
+            })
+            .collect();
         let film_area: f64 = ref_area.iter().sum();
         Ok(FilmQuadrature {
             reach: (NEAR * mean_edge).max(NEAR_SIZE * film_area.sqrt()),
@@ -294,6 +313,7 @@ impl FilmQuadrature {
             moments,
             node_weight,
             mass,
+            local_mass,
             mean_edge,
         })
     }
@@ -491,6 +511,33 @@ impl FilmQuadrature {
             }
         }
         Ok(())
+    }
+
+    /// The nodal forces F = G(x) C of the density coefficients in each column of `c` (3N rows,
+    /// x y z per node) on the film at configuration `x`, with each triangle's area there (as
+    /// the collocation and [`FilmQuadrature::rigid_resistance`] take it).
+    pub fn mass_product(&self, x: &[Vector3<f64>], c: faer::MatRef<'_, f64>) -> Mat<f64> {
+        let weights: Vec<f64> = self.triangles.iter().map(|tri| area(x, tri)).collect();
+        let mut out = Mat::zeros(c.nrows(), c.ncols());
+        for col in 0..c.ncols() {
+            let src = c.col(col);
+            let dst = out
+                .col_mut(col)
+                .try_as_col_major_mut()
+                .expect("contiguous column")
+                .as_slice_mut();
+            for ((tri, m), a) in self.triangles.iter().zip(&self.local_mass).zip(&weights) {
+                for (j, row) in tri.iter().zip(m) {
+                    for (k, v) in tri.iter().zip(row) {
+                        let w = a * v;
+                        for d in 0..3 {
+                            dst[3 * j + d] += w * src[3 * k + d];
+                        }
+                    }
+                }
+            }
+        }
+        out
     }
 
     /// Replaces the nodal forces `v` (3N values, x y z per node) by the density coefficients

@@ -1,8 +1,9 @@
 //! Surrogate against full model on the same designs: blpc and status side by side, and how well
 //! they agree (relative error, rank correlation, direction), so users learn where the surrogate
 //! can be trusted.
+use crate::error::InputError;
 use crate::io::atomic::OutputDir;
-use crate::io::csv::{column, read_rows};
+use crate::io::csv::{column, point_of, read_rows};
 use crate::model::ModelKind;
 use crate::numerics::parallel::{self, Par, all_threads};
 use crate::plot::write_parity;
@@ -10,9 +11,10 @@ use crate::setup::Setup;
 use crate::sim::{RunOptions, SimStatus, Simulator, run_summary};
 use crate::sweep::plan::Plan;
 use crate::sweep::run::Manifest;
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use serde::Serialize;
 use serde_json::{Map, Value};
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// One design on both models.
@@ -41,10 +43,19 @@ pub struct Agreement {
     pub designs: usize,
     pub mean_abs_relative_error: f64,
     pub max_abs_relative_error: f64,
+    /// Median over designs of |ln(surrogate blpc / full blpc)| (infinite where they swim
+    /// opposite ways).
+    pub median_abs_log_ratio: f64,
+    /// Fraction of designs whose two blpc are within a factor 1.5 of each other.
+    pub within_factor_1_5: f64,
+    /// The same within a factor 2.
+    pub within_factor_2: f64,
     /// Spearman's rank correlation of the two blpc lists (ties share their mean rank).
     pub rank_correlation: f64,
     /// Fraction of designs swimming the same way in both models.
     pub same_direction: f64,
+    /// The same among the designs that swim (steady or unsteady) on both.
+    pub same_direction_where_both_swim: f64,
     /// Fraction with the same status.
     pub same_status: f64,
 }
@@ -142,6 +153,12 @@ pub fn verify(cases: &[(String, Setup)], cycles: usize) -> Result<(Vec<VerifyRow
     })
     .into_iter()
     .collect::<Result<_>>()?;
+    let agreement = agreement(&rows);
+    Ok((rows, agreement))
+}
+
+/// How well the two models agree over `rows`.
+pub fn agreement(rows: &[VerifyRow]) -> Agreement {
     let n = rows.len().max(1) as f64;
     let errs: Vec<f64> = rows
         .iter()
@@ -150,23 +167,138 @@ pub fn verify(cases: &[(String, Setup)], cycles: usize) -> Result<(Vec<VerifyRow
         .collect();
     let a: Vec<f64> = rows.iter().map(|r| r.surrogate_blpc).collect();
     let b: Vec<f64> = rows.iter().map(|r| r.full_blpc).collect();
-    let agreement = Agreement {
+    // |ln(surrogate/full)|: infinite where the two swim opposite ways or one not at all.
+    let mut log_ratios: Vec<f64> = rows
+        .iter()
+        .map(|r| {
+            let q = r.surrogate_blpc / r.full_blpc;
+            if q > 0.0 { q.ln().abs() } else { f64::INFINITY }
+        })
+        .collect();
+    log_ratios.sort_by(f64::total_cmp);
+    let both_swim: Vec<&VerifyRow> = rows
+        .iter()
+        .filter(|r| r.surrogate_status.swims() && r.full_status.swims())
+        .collect();
+    Agreement {
         designs: rows.len(),
         mean_abs_relative_error: errs.iter().sum::<f64>() / errs.len().max(1) as f64,
         max_abs_relative_error: errs.iter().copied().fold(0.0, f64::max),
+        median_abs_log_ratio: median(&log_ratios),
+        within_factor_1_5: log_ratios.iter().filter(|l| **l <= 1.5f64.ln()).count() as f64 / n,
+        within_factor_2: log_ratios.iter().filter(|l| **l <= 2f64.ln()).count() as f64 / n,
         rank_correlation: spearman(&a, &b),
         same_direction: rows
             .iter()
             .filter(|r| r.surrogate_blpc.signum() == r.full_blpc.signum())
             .count() as f64
             / n,
+        same_direction_where_both_swim: both_swim
+            .iter()
+            .filter(|r| r.surrogate_blpc.signum() == r.full_blpc.signum())
+            .count() as f64
+            / both_swim.len().max(1) as f64,
         same_status: rows
             .iter()
             .filter(|r| r.surrogate_status == r.full_status)
             .count() as f64
             / n,
+    }
+}
+
+/// Median of sorted values (NaN if none).
+fn median(sorted: &[f64]) -> f64 {
+    match sorted.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => sorted[n / 2],
+        n => 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]),
+    }
+}
+
+/// The points of two sweeps of the same plan, one run on the surrogate and one on the full
+/// model, as verification rows, nothing rerun: rows are matched by point number, and the two
+/// sweeps must hold the same points with the same `set_*` values.
+pub fn paired_rows(surrogate: &Path, full: &Path) -> Result<Vec<VerifyRow>> {
+    let read = |dir: &Path, model: &str| -> Result<BTreeMap<usize, BTreeMap<String, String>>> {
+        let manifest = Manifest::read(dir)?;
+        if manifest.model != model {
+            bail!(InputError::invalid(
+                "paired",
+                format!(
+                    "{} was run on the {}, not the {model}",
+                    dir.display(),
+                    manifest.model
+                )
+            ));
+        }
+        let (header, rows) = read_rows(&dir.join("rows.csv"), false)?;
+        rows.iter()
+            .map(|r| {
+                let cells = header.iter().cloned().zip(r.iter().map(str::to_string));
+                Ok((point_of(r)?, cells.collect()))
+            })
+            .collect()
     };
-    Ok((rows, agreement))
+    let (s_rows, f_rows) = (read(surrogate, "surrogate")?, read(full, "full")?);
+    let mismatch = |what: String| {
+        InputError::invalid(
+            "paired",
+            format!("{} and {}: {what}", surrogate.display(), full.display()),
+        )
+    };
+    if s_rows.len() != f_rows.len() {
+        bail!(mismatch(format!(
+            "{} points against {}",
+            s_rows.len(),
+            f_rows.len()
+        )));
+    }
+    s_rows
+        .iter()
+        .map(|(point, s)| {
+            let f = f_rows
+                .get(point)
+                .ok_or_else(|| mismatch(format!("point {point} only in the first")))?;
+            let sets: Vec<String> = s
+                .iter()
+                .filter(|(k, _)| k.starts_with("set_"))
+                .map(|(k, v)| format!("{}={v}", &k[4..]))
+                .collect();
+            for (k, v) in s.iter().filter(|(k, _)| k.starts_with("set_")) {
+                if f.get(k) != Some(v) {
+                    bail!(mismatch(format!("point {point} differs in {k}")));
+                }
+            }
+            let num = |row: &BTreeMap<String, String>, key: &str| {
+                row.get(key)
+                    .and_then(|v| v.parse::<f64>().ok())
+                    .unwrap_or(f64::NAN)
+            };
+            let status = |row: &BTreeMap<String, String>| -> Result<SimStatus> {
+                let name = row.get("status").map_or("", String::as_str);
+                serde_json::from_value(Value::String(name.into()))
+                    .map_err(|_| mismatch(format!("point {point}: status {name:?}")).into())
+            };
+            let (sb, fb) = (num(s, "blpc"), num(f, "blpc"));
+            Ok(VerifyRow {
+                label: format!(
+                    "{} point {point} ({})",
+                    s.get("design").map_or("", String::as_str),
+                    sets.join(", ")
+                ),
+                surrogate_blpc: sb,
+                surrogate_status: status(s)?,
+                full_blpc: fb,
+                full_status: status(f)?,
+                relative_error: (sb - fb) / fb.abs(),
+                surrogate_clearance_over_h: num(s, "min_clearance_over_h"),
+                full_clearance_over_h: num(f, "min_clearance_over_h"),
+                surrogate_phase_lag_deg: num(s, "phase_lag_deg"),
+                full_phase_lag_deg: num(f, "phase_lag_deg"),
+                predictions: Map::new(),
+            })
+        })
+        .collect()
 }
 
 /// The `top` fastest points of the sweep in `dir` that swam (steady or unsteady), as (label,
