@@ -1,0 +1,179 @@
+//! Torsion of the full-order shell: a thin strip twisted about its axis.
+//!
+//! Kirchhoff plate theory: the twist w = τ x y stores D(1 − ν)τ² per unit area, and a strip of
+//! width W and thickness h has the torsional stiffness G J = G W h³/3 (half of the torque from the
+//! twisting moment D(1 − ν)τ, half from the Kelvin–Tait edge shear), G = E/(2(1 + ν)).
+//!
+//! Known bug (the two #[ignore]d tests): on the rectangle meshes (a criss-cross, "union-jack"
+//! grid whose cell diagonals alternate) the nodal interpolant of τxy folds only the diagonals, not
+//! the grid lines, so every triangle sees a single fold and its discrete shape operator is rank
+//! one (a cylinder along its diagonal); the per-triangle energy is then 2Dτ² instead of
+//! D(1 − ν)τ² per area, 3.9× too stiff at ν = 0.49 on square cells (5.9× on the 2:1 cells of a
+//! narrow strip). The hinge element stores the same energy there. Both tests fail by that factor
+//! (energy ratio 3.93, tip twist 1.21° instead of about 4.7°).
+//!
+//! Not fixable inside one triangle: a 6-node (triangle + three neighbours) curvature that is exact
+//! for every uniform curvature (Phaal & Calladine 1992) fixes the twist (ratio 1.000) but on the
+//! union jack sees the checkerboard mode of its degree-4 nodes as a uniform curvature, so a bent
+//! cantilever relaxes into it (45 % too soft in tests/shell.rs); on a grid with one kind of node
+//! (all diagonals parallel, or mirrored about y = 0) it passes tests/shell.rs and these two tests
+//! (tip twist within 2 % of the value below), but such a grid loses the mirror symmetries that
+//! tests/fsi.rs and tests/mirror.rs require.
+mod common;
+use magswim::design::Design;
+use magswim::shell::assembly::ShellAssembly;
+use magswim::shell::element::ShellMaterial;
+use magswim::shell::mesh::{DEFAULT_ELEMENT_SIZE_OVER_L, mesh_design};
+use magswim::sim::{Clamp, DeformRequest, Simulator};
+use nalgebra::Vector3;
+
+/// The strip of the torsion check: L = 5 mm, h = 0.185 mm, its last 20 % magnetized across the
+/// width (along y), so that a field along z twists it about x.
+fn twist_strip(width_mm: f64) -> Design {
+    common::design(
+        "tests/data/strip.toml",
+        &[
+            "geometry.length_mm=5.0",
+            &format!("geometry.width_mm={width_mm}"),
+            "geometry.thickness_mm=0.185",
+            "magnetization.segments=[{length = 0.8}, {length = 0.2, direction = [0.0, 1.0, 0.0]}]",
+        ],
+    )
+}
+
+/// The load is right: on the flat strip a field B ẑ exerts the couple m × B about x, m = Σ V M̃ =
+/// M (0.2 L W h) ŷ (within 1 %: the segment boundary at 0.8 L cuts through a column of triangles,
+/// whose magnetization is averaged; seen +0.14 %).
+#[test]
+fn magnetic_couple_on_the_flat_strip_is_m_v_b() {
+    let d = twist_strip(0.8666);
+    let mesh = mesh_design(&d, 0.023 * d.length()).unwrap();
+    let mut asm = ShellAssembly::new(&mesh).unwrap();
+    let b = Vector3::new(0.0, 0.0, 1e-4);
+    asm.assemble(&mesh, &ShellMaterial::of(&d), &mesh.nodes, &b);
+    let couple: Vector3<f64> = mesh
+        .nodes
+        .iter()
+        .zip(&asm.grad)
+        .map(|(p, g)| p.cross(&-g))
+        .sum();
+    let m = mesh.total_moment();
+    assert!((couple - m.cross(&b)).norm() < 1e-9 * m.norm() * b.norm());
+    let nominal = d.remanent_magnetization() * 0.2 * d.length() * d.width() * d.thickness();
+    assert!(
+        (couple.x / (nominal * b.z) - 1.0).abs() < 0.01,
+        "couple {couple:?} vs M V B {:e}",
+        nominal * b.z
+    );
+}
+
+/// Imposed uniform twist w = τ x y (x, y unchanged; tip section turned by 1e-4 rad): the shell's
+/// energy (bending plus the negligible membrane part, 4e-6 of it) over D(1 − ν)τ² A, on the
+/// strip, a strip half as wide, and a square plate, at the default and half the element size.
+/// Within 1e-3 (the geometric nonlinearity is of order τ²L² = 1e-8). Fails: 3.93 (square cells),
+/// 5.85 (the 2:1 cells of the narrow strip at the default size).
+#[test]
+#[ignore = "known bug: the criss-cross grid's twist interpolant folds only the diagonals (energy 2Dτ² instead of D(1 − ν)τ²)"]
+fn uniform_twist_energy_matches_plate_theory() {
+    for width_mm in [0.8666, 0.4333, 5.0] {
+        for h_over_l in [
+            DEFAULT_ELEMENT_SIZE_OVER_L,
+            0.5 * DEFAULT_ELEMENT_SIZE_OVER_L,
+        ] {
+            let d = twist_strip(width_mm);
+            let mesh = mesh_design(&d, h_over_l * d.length()).unwrap();
+            let mat = ShellMaterial::of(&d);
+            let tau = 1e-4 / d.length();
+            let x: Vec<Vector3<f64>> = mesh
+                .nodes
+                .iter()
+                .map(|p| p + Vector3::z() * (tau * p.x * p.y))
+                .collect();
+            let mut asm = ShellAssembly::new(&mesh).unwrap();
+            asm.assemble(&mesh, &mat, &x, &Vector3::zeros());
+            let plate =
+                mat.bending_stiffness() * (1.0 - mat.poisson_ratio) * tau * tau * mesh.area();
+            let ratio = asm.energy / plate;
+            assert!(
+                (ratio - 1.0).abs() < 1e-3,
+                "W = {width_mm} mm, h_e = {h_over_l} L: energy / plate value = {ratio:.4}"
+            );
+        }
+    }
+}
+
+/// `magswim deform --model full --field-mt 0.1 --angle 90` of the strip clamped at x = 0: the tip
+/// twist (the angle atan2(Δz, Δy) of the chord between the tip's extreme-y nodes) against thin-
+/// strip theory. The couple per length t = M W h B acts on the last 0.2 L, so the Saint-Venant
+/// tip twist is φ = 0.18 t L²/(G J). The clamp also holds the section's warping (w = τ x y has
+/// ∂w/∂x = τ y ≠ 0 at x = 0), which a plate resists over a length a = W √(E/(48 G)) (Vlasov's
+/// warping constant of a thin rectangle, W³h³/144): φ ≈ (0.18 L² − 0.2 L a) t/(G J), 4.8 % and
+/// 2.4 % below Saint-Venant for W = 0.8666 and 0.4333 mm (the rod surrogate, without warping,
+/// gives 4.90°, the Saint-Venant value). Within 4 %: the discrete clamp (two rows of nodes) starts
+/// the twist half an element inside, 0.56 h_e/L = 2.6 % at the default element size (a correct
+/// element measured 1.9 % and 2.0 % low). Fails: 1.21° and 0.80° against 4.68° and 4.79°.
+#[test]
+#[ignore = "known bug: the shell is about 4x too stiff in twist (see uniform_twist_energy_matches_plate_theory)"]
+fn clamped_strip_tip_twist_matches_thin_strip_theory() {
+    let full = magswim::fsi::FullModel::load(Some(&common::repo("designs/x.toml")), &[]).unwrap();
+    let field_mt = 0.1;
+    for width_mm in [0.8666, 0.4333] {
+        let d = twist_strip(width_mm);
+        let out = full
+            .deform(
+                &d,
+                &DeformRequest {
+                    field_mt,
+                    angle_deg: 90.0,
+                    clamp: Clamp::S0,
+                },
+            )
+            .unwrap();
+        assert_eq!(out.status, "converged");
+        // Tip nodes by their reference x (deformed position minus displacement).
+        let s = &out.surface;
+        let (_, disp) = s
+            .point_vectors
+            .iter()
+            .find(|(name, _)| name == "displacement")
+            .unwrap();
+        let x_ref: Vec<f64> = s
+            .points
+            .iter()
+            .zip(disp)
+            .map(|(p, u)| p[0] - u[0])
+            .collect();
+        let x_tip = x_ref.iter().cloned().fold(f64::MIN, f64::max);
+        let tip: Vec<&[f64; 3]> = s
+            .points
+            .iter()
+            .zip(&x_ref)
+            .filter(|(_, x)| (*x - x_tip).abs() < 1e-9 * d.length())
+            .map(|(p, _)| p)
+            .collect();
+        assert!(tip.len() >= 5, "{} tip nodes", tip.len());
+        let lo = tip.iter().min_by(|p, q| p[1].total_cmp(&q[1])).unwrap();
+        let hi = tip.iter().max_by(|p, q| p[1].total_cmp(&q[1])).unwrap();
+        let twist = (hi[2] - lo[2]).atan2(hi[1] - lo[1]);
+
+        let (e, nu, l, w, h) = (
+            d.youngs_modulus(),
+            d.material.poisson_ratio,
+            d.length(),
+            d.width(),
+            d.thickness(),
+        );
+        let g = e / (2.0 * (1.0 + nu));
+        let gj = g * w * h.powi(3) / 3.0;
+        let t = d.remanent_magnetization() * w * h * field_mt * 1e-3;
+        let a = w * (e / (48.0 * g)).sqrt();
+        let theory = (0.18 * l * l - 0.2 * l * a) * t / gj;
+        assert!(
+            (twist / theory - 1.0).abs() < 0.04,
+            "W = {width_mm} mm: tip twist {:.3}° vs {:.3}° (Saint-Venant {:.3}°)",
+            twist.to_degrees(),
+            theory.to_degrees(),
+            (0.18 * l * l * t / gj).to_degrees()
+        );
+    }
+}
