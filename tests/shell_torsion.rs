@@ -73,7 +73,6 @@ fn magnetic_couple_on_the_flat_strip_is_m_v_b() {
 /// Within 1e-3 (the geometric nonlinearity is of order τ²L² = 1e-8). Fails: 3.93 (square cells),
 /// 5.85 (the 2:1 cells of the narrow strip at the default size).
 #[test]
-#[ignore = "known bug: the criss-cross grid's twist interpolant folds only the diagonals (energy 2Dτ² instead of D(1 − ν)τ²)"]
 fn uniform_twist_energy_matches_plate_theory() {
     for width_mm in [0.8666, 0.4333, 5.0] {
         for h_over_l in [
@@ -113,7 +112,6 @@ fn uniform_twist_energy_matches_plate_theory() {
 /// the twist half an element inside, 0.56 h_e/L = 2.6 % at the default element size (a correct
 /// element measured 1.9 % and 2.0 % low). Fails: 1.21° and 0.80° against 4.68° and 4.79°.
 #[test]
-#[ignore = "known bug: the shell is about 4x too stiff in twist (see uniform_twist_energy_matches_plate_theory)"]
 fn clamped_strip_tip_twist_matches_thin_strip_theory() {
     let full = magswim::fsi::FullModel::load(Some(&common::repo("designs/x.toml")), &[]).unwrap();
     let field_mt = 0.1;

@@ -17,10 +17,27 @@ use std::collections::HashMap;
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum Bending {
-    /// Per-triangle discrete shape operator with the full plate energy (default).
+    /// Per-triangle discrete shape operator with the full plate energy.
     ShapeOperator,
     /// Discrete-shell hinges (mesh-dependent; kept for comparison).
     Hinge,
+    /// Curvature fitted over each triangle and its three neighbours (Phaal & Calladine 1992):
+    /// exact for every uniform curvature, twist included (default).
+    Fitted,
+}
+
+impl Bending {
+    /// The per-triangle patch element of this formulation (none for hinges).
+    fn patch_element(
+        self,
+    ) -> Option<fn(&[Vector3<f64>; 6], &[Vector3<f64>; 6], [bool; 3], &ShellMaterial) -> Local<6>>
+    {
+        match self {
+            Bending::ShapeOperator => Some(element::shape_operator_bending),
+            Bending::Fitted => Some(element::fitted_bending),
+            Bending::Hinge => None,
+        }
+    }
 }
 
 /// Workspace for one mesh: gradient, Hessian blocks, and the factorization pattern.
@@ -135,7 +152,7 @@ impl ShellAssembly {
             hinge_slots,
             patches,
             patch_slots,
-            bending: Bending::ShapeOperator,
+            bending: Bending::Fitted,
             par: all_threads(),
             bending_terms: Vec::new(),
             grad: vec![Vector3::zeros(); n],
@@ -188,11 +205,11 @@ impl ShellAssembly {
                 );
             }
         }
-        match self.bending {
-            Bending::ShapeOperator => {
+        match self.bending.patch_element() {
+            Some(element_fn) => {
                 let patch = |k: usize| {
                     let (p, interior) = self.patches[k];
-                    element::shape_operator_bending(
+                    element_fn(
                         &p.map(|i| mesh.nodes[i]),
                         &p.map(|i| x[i]),
                         interior,
@@ -216,7 +233,7 @@ impl ShellAssembly {
                 }
                 self.bending_terms = terms;
             }
-            Bending::Hinge => {
+            None => {
                 for (k, h) in mesh.hinges.iter().enumerate() {
                     let x0 = h.map(|i| mesh.nodes[i]);
                     let xh = h.map(|i| x[i]);
@@ -247,8 +264,8 @@ impl ShellAssembly {
         })
     }
 
-    /// Elastic strain energy of each triangle (membrane, plus bending for the shape-operator
-    /// element) [J].
+    /// Elastic strain energy of each triangle (membrane, plus bending for the per-triangle
+    /// elements) [J].
     pub fn triangle_energies(
         &self,
         mesh: &ShellMesh,
@@ -263,9 +280,9 @@ impl ShellAssembly {
                 let mat = &mat.stiffer(stiffness);
                 let membrane =
                     element::membrane(&tri.map(|i| mesh.nodes[i]), &tri.map(|i| x[i]), mat).energy;
-                let bending = match self.bending {
-                    Bending::ShapeOperator => {
-                        element::shape_operator_bending(
+                let bending = match self.bending.patch_element() {
+                    Some(element_fn) => {
+                        element_fn(
                             &p.map(|i| mesh.nodes[i]),
                             &p.map(|i| x[i]),
                             *interior,
@@ -273,7 +290,7 @@ impl ShellAssembly {
                         )
                         .energy
                     }
-                    Bending::Hinge => 0.0,
+                    None => 0.0,
                 };
                 membrane + bending
             })

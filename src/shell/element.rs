@@ -346,10 +346,31 @@ pub fn shape_operator_bending(
 ) -> Local<6> {
     let area = 0.5 * (x0[1] - x0[0]).cross(&(x0[2] - x0[0])).norm();
     let normal = (x0[1] - x0[0]).cross(&(x0[2] - x0[0])) / (2.0 * area);
-    let hinge = |p: &[Vector3<f64>; 6], i: usize| [p[(i + 1) % 3], p[(i + 2) % 3], p[i], p[3 + i]];
-    let nodes = |i: usize| [(i + 1) % 3, (i + 2) % 3, i, 3 + i];
     let mut t = [Vector3::zeros(); 3];
     let mut c = [0.0; 3];
+    for i in 0..3 {
+        let e = x0[(i + 2) % 3] - x0[(i + 1) % 3];
+        t[i] = e.cross(&normal).normalize();
+        c[i] = if interior[i] { e.norm() / (2.0 * area) } else { 0.0 };
+    }
+    // U = ½ δθᵀ K δθ with K_ij = A D c_i c_j [(1 − ν)(t_i·t_j)² + ν].
+    let (d, nu) = (mat.bending_stiffness(), mat.poisson_ratio);
+    let k: [[f64; 3]; 3] = from_fn(|i| {
+        from_fn(|j| area * d * c[i] * c[j] * ((1.0 - nu) * t[i].dot(&t[j]).powi(2) + nu))
+    });
+    fold_quadratic(x0, x, interior, &k)
+}
+
+/// U = ½ δθᵀ K δθ over the fold angles δθᵢ = θᵢ − θ̄ᵢ of the interior edges of a 6-node patch
+/// (layout of [`shape_operator_bending`]), with its exact gradient and Hessian.
+fn fold_quadratic(
+    x0: &[Vector3<f64>; 6],
+    x: &[Vector3<f64>; 6],
+    interior: [bool; 3],
+    k: &[[f64; 3]; 3],
+) -> Local<6> {
+    let hinge = |p: &[Vector3<f64>; 6], i: usize| [p[(i + 1) % 3], p[(i + 2) % 3], p[i], p[3 + i]];
+    let nodes = |i: usize| [(i + 1) % 3, (i + 2) % 3, i, 3 + i];
     let mut dtheta = [0.0; 3];
     let mut locals: Vec<Option<Local<4>>> = Vec::with_capacity(3);
     for i in 0..3 {
@@ -357,19 +378,11 @@ pub fn shape_operator_bending(
             locals.push(None);
             continue;
         }
-        let e = x0[(i + 2) % 3] - x0[(i + 1) % 3];
-        t[i] = e.cross(&normal).normalize();
-        c[i] = e.norm() / (2.0 * area);
         let theta0 = dihedral_angle(&hinge(x0, i));
         let th = dihedral(&hinge(x, i));
         dtheta[i] = (th.energy - theta0 + PI).rem_euclid(TAU) - PI;
         locals.push(Some(th));
     }
-    // U = ½ δθᵀ K δθ with K_ij = A D c_i c_j [(1 − ν)(t_i·t_j)² + ν].
-    let (d, nu) = (mat.bending_stiffness(), mat.poisson_ratio);
-    let k: [[f64; 3]; 3] = from_fn(|i| {
-        from_fn(|j| area * d * c[i] * c[j] * ((1.0 - nu) * t[i].dot(&t[j]).powi(2) + nu))
-    });
     let kd: [f64; 3] = from_fn(|i| (0..3).map(|j| k[i][j] * dtheta[j]).sum());
     let mut out = Local::<6>::zero();
     out.energy = 0.5 * (0..3).map(|i| kd[i] * dtheta[i]).sum::<f64>();
@@ -391,6 +404,71 @@ pub fn shape_operator_bending(
         }
     }
     out
+}
+
+/// Bending of one triangle through a curvature fitted over it and its three neighbours (Phaal
+/// & Calladine 1992, "A simple class of finite elements for plate and shell problems", Int. J.
+/// Numer. Meth. Eng. 35). The heights of the vertices oᵢ across the edges over the triangle's
+/// plane, hᵢ = d̄ᵢ δθᵢ (d̄ᵢ the reference distance of oᵢ from edge i, δθᵢ = θᵢ − θ̄ᵢ its fold),
+/// are fitted by the quadratic w = Σⱼ βⱼ λⱼ₊₁λⱼ₊₂ (λ the barycentric coordinates, so w vanishes
+/// at the triangle's vertices), evaluated at oᵢ unfolded into the triangle's plane; S = ∇²w is
+/// exact for every uniform curvature, twist included. U = A (D/2) [(1 − ν) tr S² + ν (tr S)²]
+/// = ½ βᵀ G β. A boundary edge's height is free and condensed out (the moment-free edge):
+/// U = ½ h_Iᵀ (M_I G⁻¹ M_Iᵀ)⁻¹ h_I over the interior edges I, M_ij = λⱼ₊₁λⱼ₊₂(oᵢ). U is
+/// quadratic in δθ, so its Hessian is exact as in [`shape_operator_bending`]. Nodes and
+/// `interior` as there.
+pub fn fitted_bending(
+    x0: &[Vector3<f64>; 6],
+    x: &[Vector3<f64>; 6],
+    interior: [bool; 3],
+    mat: &ShellMaterial,
+) -> Local<6> {
+    let r = Reference::new(&[x0[0], x0[1], x0[2]]);
+    let g = &r.shape_grad;
+    let (d, nu) = (mat.bending_stiffness(), mat.poisson_ratio);
+    // Hessians Gⱼ = ∇λⱼ₊₁∇λⱼ₊₂ᵀ + ∇λⱼ₊₂∇λⱼ₊₁ᵀ of the basis, and G_jk = A D [(1 − ν) Gⱼ:Gₖ + ν tr Gⱼ tr Gₖ].
+    let pair = |j: usize| (g[(j + 1) % 3], g[(j + 2) % 3]);
+    let gram = nalgebra::Matrix3::from_fn(|j, k| {
+        let ((a, b), (p, q)) = (pair(j), pair(k));
+        let contraction = 2.0 * (a.dot(&p) * b.dot(&q) + a.dot(&q) * b.dot(&p));
+        r.area * d * ((1.0 - nu) * contraction + nu * 4.0 * a.dot(&b) * p.dot(&q))
+    });
+    // Unfolded opposite vertices: distance d̄ᵢ from edge i, on its far side.
+    let mut dist = [0.0; 3];
+    let mut m = nalgebra::Matrix3::zeros();
+    for i in 0..3 {
+        let (a, b) = (x0[(i + 1) % 3], x0[(i + 2) % 3]);
+        let e = (b - a).normalize();
+        let rel = x0[3 + i] - a;
+        let along = rel.dot(&e);
+        dist[i] = (rel - e * along).norm();
+        let out = e.cross(&r.normal); // outward for a counter-clockwise triangle
+        let p = a + e * along + out * dist[i];
+        let lam: [f64; 3] = from_fn(|k| {
+            let base = if k == 0 { 1.0 } else { 0.0 };
+            base + g[k].dot(&(p - x0[0]))
+        });
+        for j in 0..3 {
+            m[(i, j)] = lam[(j + 1) % 3] * lam[(j + 2) % 3];
+        }
+    }
+    let idx: Vec<usize> = (0..3).filter(|&i| interior[i]).collect();
+    let mut k = [[0.0; 3]; 3];
+    if !idx.is_empty() {
+        let g_inv = gram.try_inverse().unwrap_or_else(nalgebra::Matrix3::zeros);
+        let n = idx.len();
+        let mi = nalgebra::DMatrix::from_fn(n, 3, |a, j| m[(idx[a], j)]);
+        let gi = nalgebra::DMatrix::from_fn(3, 3, |a, b| g_inv[(a, b)]);
+        let kh = (&mi * gi * mi.transpose())
+            .try_inverse()
+            .unwrap_or_else(|| nalgebra::DMatrix::zeros(n, n));
+        for (a, &i) in idx.iter().enumerate() {
+            for (b, &j) in idx.iter().enumerate() {
+                k[i][j] = kh[(a, b)] * dist[i] * dist[j];
+            }
+        }
+    }
+    fold_quadratic(x0, x, interior, &k)
 }
 
 /// Hard-magnetic energy U = −V (F M̃)·B [J] of one triangle of thickness `thickness` [m] in the
@@ -1014,5 +1092,79 @@ mod tests {
             (u / expect - 1.0).abs() < 1e-12,
             "cylinder energy {u} vs {expect}"
         );
+    }
+
+    /// The fitted element: exact derivatives (all edges interior, and one boundary edge), rigid
+    /// invariance, and the plate energy of every uniform curvature w = ½ xᵀ S x (a bowl, a saddle
+    /// and a pure twist) on an irregular patch, to O((κ h)²).
+    #[test]
+    fn fitted_bending_derivatives_and_uniform_curvatures() {
+        let mat = ShellMaterial {
+            youngs_modulus: 2.0,
+            poisson_ratio: 0.3,
+            thickness: 0.1,
+        };
+        let x0 = [
+            Vector3::new(0.0, 0.0, 0.0),
+            Vector3::new(1.0, 0.1, 0.0),
+            Vector3::new(0.2, 0.9, 0.0),
+            Vector3::new(1.1, 1.0, 0.0),
+            Vector3::new(-0.8, 0.6, 0.0),
+            Vector3::new(0.6, -0.9, 0.0),
+        ];
+        let bent = x0.map(|p| {
+            p + Vector3::new(
+                0.1 * p.y,
+                -0.05 * p.x,
+                0.2 * p.x * p.x - 0.1 * p.y * p.y + 0.05 * p.x * p.y,
+            )
+        });
+        for interior in [[true, true, true], [true, false, true]] {
+            let f = |x: &[Vector3<f64>; 6]| fitted_bending(&x0, x, interior, &mat);
+            let l0 = f(&bent);
+            let h = 1e-6;
+            for i in 0..6 {
+                for k in 0..3 {
+                    let (mut p, mut m) = (bent, bent);
+                    p[i][k] += h;
+                    m[i][k] -= h;
+                    let (lp, lm) = (f(&p), f(&m));
+                    let de = (lp.energy - lm.energy) / (2.0 * h);
+                    assert!(
+                        (de - l0.grad[i][k]).abs() < 1e-7 * (1.0 + de.abs()),
+                        "grad {i},{k}: {de} vs {}",
+                        l0.grad[i][k]
+                    );
+                    for j in 0..6 {
+                        let col = (lp.grad[j] - lm.grad[j]) / (2.0 * h);
+                        assert!(
+                            (col - l0.hess[j][i].column(k)).norm() < 1e-6 * (1.0 + col.norm()),
+                            "hess {j},{i} col {k}"
+                        );
+                    }
+                }
+            }
+        }
+        let all = [true; 3];
+        let rot = nalgebra::Rotation3::from_axis_angle(
+            &nalgebra::Unit::new_normalize(Vector3::new(1.0, 2.0, -0.5)),
+            1.0,
+        );
+        let moved = x0.map(|p| rot * p + Vector3::new(0.3, -0.2, 0.1));
+        let r = fitted_bending(&x0, &moved, all, &mat);
+        assert!(r.energy.abs() < 1e-14 && r.grad.iter().all(|g| g.norm() < 1e-12));
+        let area = Reference::new(&[x0[0], x0[1], x0[2]]).area;
+        let (d, nu) = (mat.bending_stiffness(), mat.poisson_ratio);
+        let eps = 1e-4;
+        for (sxx, syy, sxy) in [(1.0, 0.5, 0.0), (1.0, -1.0, 0.3), (0.0, 0.0, 1.0)] {
+            let w = |p: &Vector3<f64>| {
+                eps * (0.5 * sxx * p.x * p.x + 0.5 * syy * p.y * p.y + sxy * p.x * p.y)
+            };
+            let x = x0.map(|p| p + Vector3::z() * w(&p));
+            let (tr, tr2) = (sxx + syy, sxx * sxx + syy * syy + 2.0 * sxy * sxy);
+            let plate = area * 0.5 * d * eps * eps * ((1.0 - nu) * tr2 + nu * tr * tr);
+            let u = fitted_bending(&x0, &x, all, &mat).energy;
+            assert!((u / plate - 1.0).abs() < 1e-6, "S = ({sxx}, {syy}, {sxy}): {u} vs {plate}");
+        }
     }
 }

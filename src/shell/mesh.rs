@@ -7,9 +7,13 @@
 //!
 //! - **Rectangle**: a structured grid of nx = ⌈L/h_e⌉ by ny = max(⌈W/h_e⌉, 2) cells (so at
 //!   least two elements across the width), each cell cut into two triangles along one diagonal.
-//!   The diagonals alternate in a checkerboard (cell (i, j) takes the diagonal from its
-//!   lower-left to its upper-right corner when i + j is even, the other one when odd), so every
-//!   2 × 2 block is a union jack and the mesh has no preferred diagonal direction.
+//!   The diagonals are mirrored per quadrant: parallel within each quadrant of the grid, rising
+//!   (lower-left to upper-right corner) in the lower-left and upper-right quadrants and falling
+//!   in the other two, so the mesh is mirror-symmetric about y = 0 and x = L/2 (for even cell
+//!   counts), and away from the two mid-lines every node has the same neighbourhood. (A
+//!   checkerboard "union jack" has the symmetries too, but its degree-4 nodes carry a
+//!   checkerboard mode that a fitted curvature ([`crate::shell::element::fitted_bending`]) takes
+//!   for a uniform one.)
 //! - **Ellipse** (axes L along x and W along y, centred at (L/2, 0)): a constrained Delaunay
 //!   refinement (the `spade` crate, after Ruppert and Chew) of a polygon inscribed in the
 //!   ellipse. The polygon's nodes are at most the target size apart, graded towards the narrow
@@ -20,7 +24,7 @@
 //!   least two elements across the width.
 //! - **Finger**: the base rectangle x ∈ [(1 − base_length) L, L] and three flap rectangles
 //!   x ∈ [0, (1 − base_length) L] of width `flap_width()`·W centred at `flap_offsets()`·W, each a
-//!   structured block as above (the checkerboard is global, so it continues across blocks). The
+//!   structured block as above (the quadrants are those of the whole grid, across blocks). The
 //!   base's y-grid is the concatenation of the flaps' grids (max(⌈w/h_e⌉, 2) cells each, w the flap width) and the
 //!   gaps' grids (⌈gap W/h_e⌉ cells), so the flaps share their front nodes with the base's rear
 //!   column and the mesh is conforming; the gaps hold no triangles. With gap = 0 the cuts have
@@ -174,6 +178,7 @@ pub fn mesh_graded(design: &Design, element_size: f64, g: Grading) -> Result<She
                 &linspace(0.0, l, nx),
                 &linspace(-0.5 * w, 0.5 * w, ny),
                 (0, 0),
+                (nx as usize, ny as usize),
                 None,
                 Part::Base,
             );
@@ -324,13 +329,14 @@ struct Flat {
 impl Flat {
     /// Adds a structured block on the grid `xs` × `ys` and returns its node indices (column
     /// after column: index i·ys.len() + j). `cell_offset` places the block's cells in the global
-    /// checkerboard of diagonals; `last_column` gives existing nodes to reuse for the column at
-    /// `xs.last()`.
+    /// grid of `cell_count` cells, whose quadrants set the diagonals; `last_column` gives
+    /// existing nodes to reuse for the column at `xs.last()`.
     fn block(
         &mut self,
         xs: &[f64],
         ys: &[f64],
         cell_offset: (usize, usize),
+        cell_count: (usize, usize),
         last_column: Option<&[usize]>,
         part: Part,
     ) -> Vec<usize> {
@@ -351,7 +357,9 @@ impl Flat {
             for j in 0..ny.saturating_sub(1) {
                 let (n00, n10) = (ids[i * ny + j], ids[(i + 1) * ny + j]);
                 let (n01, n11) = (ids[i * ny + j + 1], ids[(i + 1) * ny + j + 1]);
-                let pair = if (cell_offset.0 + i + cell_offset.1 + j).is_multiple_of(2) {
+                let left = 2 * (cell_offset.0 + i) < cell_count.0;
+                let lower = 2 * (cell_offset.1 + j) < cell_count.1;
+                let pair = if left == lower {
                     [[n00, n10, n11], [n00, n11, n01]]
                 } else {
                     [[n00, n10, n01], [n10, n11, n01]]
@@ -436,10 +444,12 @@ fn finger(l: f64, w: f64, spec: &FingerSpec, h: f64, g: Grading) -> Result<Flat,
     }
 
     let mut flat = Flat::default();
+    let cell_count = ((nx_flap + nx_base) as usize, ys.len() - 1);
     let base = flat.block(
         &linspace(x_joint, l, nx_base),
         &ys,
         (nx_flap as usize, 0),
+        cell_count,
         None,
         Part::Base,
     );
@@ -451,7 +461,14 @@ fn finger(l: f64, w: f64, spec: &FingerSpec, h: f64, g: Grading) -> Result<Flat,
             Part::OuterFlaps
         };
         // The base's first column (x = x_joint) is its first ys.len() node indices.
-        flat.block(&xs_flap, &ys[j0..=j1], (0, j0), Some(&base[j0..=j1]), part);
+        flat.block(
+            &xs_flap,
+            &ys[j0..=j1],
+            (0, j0),
+            cell_count,
+            Some(&base[j0..=j1]),
+            part,
+        );
     }
     Ok(flat)
 }
