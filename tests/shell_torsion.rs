@@ -4,21 +4,12 @@
 //! width W and thickness h has the torsional stiffness G J = G W h³/3 (half of the torque from the
 //! twisting moment D(1 − ν)τ, half from the Kelvin–Tait edge shear), G = E/(2(1 + ν)).
 //!
-//! Known bug (the two #[ignore]d tests): on the rectangle meshes (a criss-cross, "union-jack"
-//! grid whose cell diagonals alternate) the nodal interpolant of τxy folds only the diagonals, not
-//! the grid lines, so every triangle sees a single fold and its discrete shape operator is rank
-//! one (a cylinder along its diagonal); the per-triangle energy is then 2Dτ² instead of
-//! D(1 − ν)τ² per area, 3.9× too stiff at ν = 0.49 on square cells (5.9× on the 2:1 cells of a
-//! narrow strip). The hinge element stores the same energy there. Both tests fail by that factor
-//! (energy ratio 3.93, tip twist 1.21° instead of about 4.7°).
-//!
-//! Not fixable inside one triangle: a 6-node (triangle + three neighbours) curvature that is exact
-//! for every uniform curvature (Phaal & Calladine 1992) fixes the twist (ratio 1.000) but on the
-//! union jack sees the checkerboard mode of its degree-4 nodes as a uniform curvature, so a bent
-//! cantilever relaxes into it (45 % too soft in tests/shell.rs); on a grid with one kind of node
-//! (all diagonals parallel, or mirrored about y = 0) it passes tests/shell.rs and these two tests
-//! (tip twist within 2 % of the value below), but such a grid loses the mirror symmetries that
-//! tests/fsi.rs and tests/mirror.rs require.
+//! Before `Bending::Fitted` (the default) and the quadrant-mirrored rectangle grids, the
+//! criss-cross grid's nodal interpolant of τxy folded only the diagonals, so each triangle's
+//! shape operator was rank one and stored 2Dτ² instead of D(1 − ν)τ² (3.9× at ν = 0.49); both
+//! tests below failed by that factor (tip twist 1.21°). The fitted element (Phaal & Calladine
+//! 1992) is exact for every uniform curvature: measured energy ratio 1.00000, tip twists 4.600°
+//! and 4.703° against 4.677° and 4.795°. See tests/shell_consistency.rs for its remaining defect.
 mod common;
 use magswim::design::Design;
 use magswim::shell::assembly::ShellAssembly;
