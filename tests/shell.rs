@@ -97,10 +97,12 @@ fn uniform_magnetization_torque() {
 }
 
 /// Linear plate bending (ν = 0, so D W = E I): a cantilever strip under a small end load P has
-/// tip deflection P L³ / (3 E I). The two clamped rows fix the slope of the first element, so
-/// the discrete root sits at its midpoint: against P (L − h_x/2)³ / (3 E I) the error converges
-/// at second order (measured 6.6e-4, 1.6e-4, 4.0e-5: order 2.0; asserted ≥ 1.8), and against
-/// the nominal length at first order (7.4 %, 3.7 %, 1.9 %).
+/// tip deflection P L³ / (3 E I). The clamp holds every triangle that touches the end
+/// ([`ShellMesh::clamped`]), and the mesh is stretched so that the held column straddles the
+/// clamp. On the offset-row lattice the held region's far side zigzags (one column on even
+/// rows, half a column on odd rows), so its discrete root is not exactly the column's middle:
+/// the error is first order with a small constant (measured −0.72 %, −0.38 %, −0.19 %, about
+/// 0.05 h_x of root; asserted within 3 % at the finest and order ≥ 0.8).
 #[test]
 fn cantilever_plate_strip_converges_to_beam_theory() {
     let d = common::design("tests/data/strip.toml", &["material.poisson_ratio=0.0"]);
@@ -110,15 +112,12 @@ fn cantilever_plate_strip_converges_to_beam_theory() {
     let p = 1e-4 * 3.0 * ei / (l * l); // tip deflection 1e-4 L
     let mut errors = Vec::new();
     for he in [0.5e-3, 0.25e-3, 0.125e-3] {
-        let mesh = mesh_design(&d, he).unwrap();
-        let cols = columns(&mesh);
+        let (mesh, held) = mesh_design(&d, he).unwrap().clamped(&d, 0.0);
         let mut asm = ShellAssembly::new(&mesh).unwrap();
+        asm.fixed = held;
         let tip: Vec<usize> = (0..mesh.nodes.len())
             .filter(|&i| (mesh.nodes[i].x - l).abs() < 1e-12)
             .collect();
-        for (i, q) in mesh.nodes.iter().enumerate() {
-            asm.fixed[i] = q.x <= cols[1] + 1e-12;
-        }
         // Consistent line load: trapezoid weights along the tip edge.
         let ys: Vec<f64> = tip.iter().map(|&i| mesh.nodes[i].y).collect();
         let (ymin, ymax) = (
@@ -144,12 +143,11 @@ fn cantilever_plate_strip_converges_to_beam_theory() {
         .unwrap();
         assert!(eq.converged);
         let delta = tip.iter().map(|&i| eq.x[i].z).sum::<f64>() / tip.len() as f64;
-        let root = 0.5 * (cols[1] - cols[0]);
-        let beam = p * (l - root).powi(3) / (3.0 * ei);
-        errors.push((delta / beam - 1.0).abs());
+        let beam = p * l.powi(3) / (3.0 * ei);
+        errors.push(delta / beam - 1.0);
     }
-    let orders: Vec<f64> = errors.windows(2).map(|e| (e[0] / e[1]).log2()).collect();
-    assert!(errors[2] < 0.03, "errors {errors:?}, orders {orders:?}");
+    let orders: Vec<f64> = errors.windows(2).map(|e| (e[0] / e[1]).abs().log2()).collect();
+    assert!(errors[2].abs() < 0.03, "errors {errors:?}, orders {orders:?}");
     assert!(
         orders.iter().all(|&o| o >= 0.8),
         "errors {errors:?}, orders {orders:?}"
@@ -216,9 +214,11 @@ fn pure_moment_rolls_a_circular_arc() {
 /// The hard-magnetic cantilever on the shell against the elastica and the rod (ν = 0, so the
 /// plate's D W equals the rod's E I; with ν ≠ 0 a strip in cylindrical bending is stiffer by
 /// 1/(1 − ν²)), at φ = 45°, 90°, 135° and q = 0.5 to 10. At the default element size the tip
-/// is within 0.5 % of the elastica (seen 0.14–0.21 % low; 2–7 % low before the clamped elements
-/// straddled the clamp); at half the element size the error falls at least 3× (seen 4×,
-/// second order); the rod (48 segments) agrees within 2e-2 L.
+/// is within 1 % of the elastica (seen 0.25–0.78 % low). Between 0.023 L and 0.0115 L the
+/// error falls at least 2.8× (seen 3.1–3.3×: order 1.6–1.7, the second-order element error and
+/// the clamp's small first-order root error of tests/shell.rs's plate strip). The default mesh
+/// (4 rows across) happens to be closer than 0.023 L (6 rows). The rod (48 segments) agrees
+/// within 2e-2 L.
 #[test]
 fn magnetic_cantilever_matches_elastica_and_rod() {
     let d = common::design("tests/data/strip.toml", &["material.poisson_ratio=0.0"]);
@@ -226,7 +226,11 @@ fn magnetic_cantilever_matches_elastica_and_rod() {
         let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
         magswim::fsi::FullModel::load(Some(&common::repo("designs/x.toml")), &sets).unwrap()
     };
-    let (default, fine) = (full(&[]), full(&["element_size_over_l=0.023"]));
+    let (default, fine, finer) = (
+        full(&[]),
+        full(&["element_size_over_l=0.023"]),
+        full(&["element_size_over_l=0.0115"]),
+    );
     let rod = common::surrogate(&["segments_per_length=48"]);
     let (e, h, l, m) = (
         d.youngs_modulus(),
@@ -247,15 +251,15 @@ fn magnetic_cantilever_matches_elastica_and_rod() {
             assert_eq!(shell.status, "converged");
             let error = shell.tip_z_over_l / exact - 1.0;
             assert!(
-                error.abs() < 5e-3,
+                error.abs() < 1e-2,
                 "φ = {phi}, q = {q}: shell {} vs elastica {exact}",
                 shell.tip_z_over_l
             );
             if phi == 90.0 {
-                let finer = fine.deform(&d, &req).unwrap().tip_z_over_l / exact - 1.0;
+                let [e1, e2] = [&fine, &finer].map(|m| m.deform(&d, &req).unwrap().tip_z_over_l / exact - 1.0);
                 assert!(
-                    finer.abs() * 3.0 < error.abs(),
-                    "q = {q}: errors {error:.2e}, {finer:.2e}"
+                    e2.abs() * 2.8 < e1.abs(),
+                    "q = {q}: errors {e1:.2e} (0.023 L), {e2:.2e} (0.0115 L)"
                 );
                 let rod = rod.deform(&d, &req).unwrap();
                 assert!(

@@ -4,12 +4,13 @@
 //! width W and thickness h has the torsional stiffness G J = G W h³/3 (half of the torque from the
 //! twisting moment D(1 − ν)τ, half from the Kelvin–Tait edge shear), G = E/(2(1 + ν)).
 //!
-//! Before `Bending::Fitted` (the default) and the quadrant-mirrored rectangle grids, the
-//! criss-cross grid's nodal interpolant of τxy folded only the diagonals, so each triangle's
-//! shape operator was rank one and stored 2Dτ² instead of D(1 − ν)τ² (3.9× at ν = 0.49); both
-//! tests below failed by that factor (tip twist 1.21°). The fitted element (Phaal & Calladine
-//! 1992) is exact for every uniform curvature: measured energy ratio 1.00000, tip twists 4.600°
-//! and 4.703° against 4.677° and 4.795°. See tests/shell_consistency.rs for its remaining defect.
+//! Before `Bending::Fitted` (the default) and the offset-row lattice, the union-jack grid's
+//! nodal interpolant of τxy folded only the diagonals, so each triangle's shape operator was
+//! rank one and stored 2Dτ² instead of D(1 − ν)τ² (3.9× at ν = 0.49); both tests below failed
+//! by that factor (tip twist 1.21°). The fitted element (Phaal & Calladine 1992) is exact for
+//! every uniform curvature, and its free edges carry no normal moment, so a twist stays exact
+//! up to the edge: measured energy ratio 1.000004 on all six meshes, tip twists 4.599° and
+//! 4.731° against 4.677° and 4.795°.
 mod common;
 use magswim::design::Design;
 use magswim::shell::assembly::ShellAssembly;
@@ -61,8 +62,8 @@ fn magnetic_couple_on_the_flat_strip_is_m_v_b() {
 /// Imposed uniform twist w = τ x y (x, y unchanged; tip section turned by 1e-4 rad): the shell's
 /// energy (bending plus the negligible membrane part, 4e-6 of it) over D(1 − ν)τ² A, on the
 /// strip, a strip half as wide, and a square plate, at the default and half the element size.
-/// Within 1e-3 (the geometric nonlinearity is of order τ²L² = 1e-8). Fails: 3.93 (square cells),
-/// 5.85 (the 2:1 cells of the narrow strip at the default size).
+/// Within 1e-3 (the geometric nonlinearity is of order τ²L² = 1e-8). Seen 1.000004; the union jack
+/// gave 3.93 (square cells) and 5.85 (the 2:1 cells of the narrow strip).
 #[test]
 fn uniform_twist_energy_matches_plate_theory() {
     for width_mm in [0.8666, 0.4333, 5.0] {
@@ -101,7 +102,7 @@ fn uniform_twist_energy_matches_plate_theory() {
 /// 2.4 % below Saint-Venant for W = 0.8666 and 0.4333 mm (the rod surrogate, without warping,
 /// gives 4.90°, the Saint-Venant value). Within 4 %: the discrete clamp (two rows of nodes) starts
 /// the twist half an element inside, 0.56 h_e/L = 2.6 % at the default element size (a correct
-/// element measured 1.9 % and 2.0 % low). Fails: 1.21° and 0.80° against 4.68° and 4.79°.
+/// element measured 1.7 % and 1.3 % low). The union jack gave 1.21° and 0.80°.
 #[test]
 fn clamped_strip_tip_twist_matches_thin_strip_theory() {
     let full = magswim::fsi::FullModel::load(Some(&common::repo("designs/x.toml")), &[]).unwrap();

@@ -113,18 +113,10 @@ impl Simulator for FullModel {
             Clamp::S0 => (0.0, l, 1.0),
             Clamp::S1 => (l, 0.0, -1.0),
         };
-        let mesh = self.mesh(design)?.straddling_clamp(design, x_clamp);
+        let (mesh, held) = self.mesh(design)?.clamped(design, x_clamp);
         let mut asm = ShellAssembly::new(&mesh).map_err(|e| SimError::Setup(e.to_string()))?;
         asm.bending = self.settings.bending;
-        // Distinct reference x of the nodes, ordered from the clamp to the tip.
-        let mut cols: Vec<f64> = mesh.nodes.iter().map(|p| p.x).collect();
-        cols.sort_by(|a, b| ((a - x_clamp).abs()).total_cmp(&(b - x_clamp).abs()));
-        cols.dedup_by(|a, b| (*a - *b).abs() < 1e-9 * l);
-        // Clamp: the end row and the next one (a rotation-free shell's slope lives in two rows).
-        let clamp_reach = cols.get(1).map_or(0.0, |c| (c - x_clamp).abs()) + 1e-9 * l;
-        for (i, p) in mesh.nodes.iter().enumerate() {
-            asm.fixed[i] = (p.x - x_clamp).abs() <= clamp_reach;
-        }
+        asm.fixed = held;
         let u = Vector3::x() * sign;
         let phi = req.angle_deg.to_radians();
         let b = (u * phi.cos() + Vector3::z() * phi.sin()) * (req.field_mt * 1e-3);
@@ -167,9 +159,17 @@ impl Simulator for FullModel {
                 .collect();
             sel.iter().map(|&i| x[i]).sum::<Vector3<f64>>() / sel.len().max(1) as f64
         };
-        let clamp_point = row(x_clamp, 1e-9 * l);
+        // The held nodes stay put, so the clamp is where the reference put it.
+        let clamp_point = Vector3::x() * x_clamp;
         let tip = row(x_tip, 1e-9 * l);
-        let before = row(cols[cols.len().saturating_sub(2)], 1e-9 * l);
+        let before_tip = mesh
+            .nodes
+            .iter()
+            .map(|p| p.x)
+            .filter(|x| (x - x_tip).abs() > 1e-9 * l)
+            .min_by(|a, b| (a - x_tip).abs().total_cmp(&(b - x_tip).abs()))
+            .unwrap_or(x_clamp);
+        let before = row(before_tip, 1e-9 * l);
         let d = (tip - clamp_point) / l;
         let t = tip - before;
         Ok(DeformOutcome {

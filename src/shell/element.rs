@@ -411,11 +411,13 @@ fn fold_quadratic(
 /// Numer. Meth. Eng. 35). The heights of the vertices oᵢ across the edges over the triangle's
 /// plane, hᵢ = d̄ᵢ δθᵢ (d̄ᵢ the reference distance of oᵢ from edge i, δθᵢ = θᵢ − θ̄ᵢ its fold),
 /// are fitted by the quadratic w = Σⱼ βⱼ λⱼ₊₁λⱼ₊₂ (λ the barycentric coordinates, so w vanishes
-/// at the triangle's vertices), evaluated at oᵢ unfolded into the triangle's plane; S = ∇²w is
-/// exact for every uniform curvature, twist included. U = A (D/2) [(1 − ν) tr S² + ν (tr S)²]
-/// = ½ βᵀ G β. A boundary edge's height is free and condensed out (the moment-free edge):
-/// U = ½ h_Iᵀ (M_I G⁻¹ M_Iᵀ)⁻¹ h_I over the interior edges I, M_ij = λⱼ₊₁λⱼ₊₂(oᵢ). U is
-/// quadratic in δθ, so its Hessian is exact as in [`shape_operator_bending`]. Nodes and
+/// at the triangle's vertices), evaluated at oᵢ unfolded into the triangle's plane: h = M β. Its
+/// curvature S = ∇²w is exact for every uniform curvature, twist included, and
+/// U = A (D/2) [(1 − ν) tr S² + ν (tr S)²] = ½ βᵀ G β. A boundary edge has no vertex across it;
+/// its row of M is replaced by the free-edge condition that no bending moment acts normal to
+/// the edge, nᵀ [(1 − ν) S + ν tr S] n = 0, so the fit stays exact for every uniform curvature
+/// a free edge carries (a bend along it, a twist): β = C⁻¹ (h_I, 0) over the interior edges I.
+/// U is quadratic in δθ, so its Hessian is exact as in [`shape_operator_bending`]. Nodes and
 /// `interior` as there.
 pub fn fitted_bending(
     x0: &[Vector3<f64>; 6],
@@ -452,22 +454,27 @@ pub fn fitted_bending(
             m[(i, j)] = lam[(j + 1) % 3] * lam[(j + 2) % 3];
         }
     }
-    let idx: Vec<usize> = (0..3).filter(|&i| interior[i]).collect();
-    let mut k = [[0.0; 3]; 3];
-    if !idx.is_empty() {
-        let g_inv = gram.try_inverse().unwrap_or_else(nalgebra::Matrix3::zeros);
-        let n = idx.len();
-        let mi = nalgebra::DMatrix::from_fn(n, 3, |a, j| m[(idx[a], j)]);
-        let gi = nalgebra::DMatrix::from_fn(3, 3, |a, b| g_inv[(a, b)]);
-        let kh = (&mi * gi * mi.transpose())
-            .try_inverse()
-            .unwrap_or_else(|| nalgebra::DMatrix::zeros(n, n));
-        for (a, &i) in idx.iter().enumerate() {
-            for (b, &j) in idx.iter().enumerate() {
-                k[i][j] = kh[(a, b)] * dist[i] * dist[j];
-            }
+    // Boundary edges: no bending moment normal to the edge, in place of a height.
+    let mut c = m;
+    for i in (0..3).filter(|&i| !interior[i]) {
+        let n = (x0[(i + 2) % 3] - x0[(i + 1) % 3]).cross(&r.normal).normalize();
+        for j in 0..3 {
+            let (a, b) = pair(j);
+            c[(i, j)] = 2.0 * ((1.0 - nu) * n.dot(&a) * n.dot(&b) + nu * a.dot(&b));
         }
     }
+    let q = c
+        .try_inverse()
+        .map_or_else(nalgebra::Matrix3::zeros, |c_inv| c_inv.transpose() * gram * c_inv);
+    let k: [[f64; 3]; 3] = from_fn(|i| {
+        from_fn(|j| {
+            if interior[i] && interior[j] {
+                q[(i, j)] * dist[i] * dist[j]
+            } else {
+                0.0
+            }
+        })
+    });
     fold_quadratic(x0, x, interior, &k)
 }
 

@@ -5,15 +5,16 @@
 //! at a target element size `h_e` ([`DEFAULT_ELEMENT_SIZE_OVER_L`] · L is the paper's
 //! ds = 0.23 mm for L = 5 mm):
 //!
-//! - **Rectangle**: a structured grid of nx = ⌈L/h_e⌉ by ny = max(⌈W/h_e⌉, 2) cells (so at
-//!   least two elements across the width), each cell cut into two triangles along one diagonal.
-//!   The diagonals are mirrored per quadrant: parallel within each quadrant of the grid, rising
-//!   (lower-left to upper-right corner) in the lower-left and upper-right quadrants and falling
-//!   in the other two, so the mesh is mirror-symmetric about y = 0 and x = L/2 (for even cell
-//!   counts), and away from the two mid-lines every node has the same neighbourhood. (A
-//!   checkerboard "union jack" has the symmetries too, but its degree-4 nodes carry a
-//!   checkerboard mode that a fitted curvature ([`crate::shell::element::fitted_bending`]) takes
-//!   for a uniform one.)
+//! - **Rectangle**: an offset-row lattice of ny = max(⌈W/h_e⌉, 4) bands across (rounded up to
+//!   even) and nx = ⌈L/h_x⌉ columns, h_x = min(h_e, 1.2 W/ny) (near-equilateral triangles where
+//!   the width sets the size). Even rows carry nodes on the columns, odd rows halfway between
+//!   them and at both ends; each band is the zigzag of triangles between its two rows (see
+//!   [`Flat::lattice`]). Every interior triangle's neighbours are translates of one another, so
+//!   a per-triangle curvature of any uniform bend or twist is exact and in balance, and the mesh
+//!   is mirror-symmetric about x = L/2 and y = 0. (A grid of cells cut along one diagonal has
+//!   this only where the diagonals all run one way; a checkerboard "union jack" keeps the
+//!   symmetries but folds only the diagonals under a twist, 3.9× too stiff; diagonals mirrored
+//!   per quadrant leave the fitted element out of balance along the flip lines.)
 //! - **Ellipse** (axes L along x and W along y, centred at (L/2, 0)): a constrained Delaunay
 //!   refinement (the `spade` crate, after Ruppert and Chew) of a polygon inscribed in the
 //!   ellipse. The polygon's nodes are at most the target size apart, graded towards the narrow
@@ -22,21 +23,21 @@
 //!   ellipse. Triangles with a smallest angle under 28° or an area over 0.6 times the target
 //!   size squared get their circumcentre inserted. The target size is min(h_e, W/2), again at
 //!   least two elements across the width.
-//! - **Finger**: the base rectangle x ∈ [(1 − base_length) L, L] and three flap rectangles
-//!   x ∈ [0, (1 − base_length) L] of width `flap_width()`·W centred at `flap_offsets()`·W, each a
-//!   structured block as above (the quadrants are those of the whole grid, across blocks). The
-//!   base's y-grid is the concatenation of the flaps' grids (max(⌈w/h_e⌉, 2) cells each, w the flap width) and the
-//!   gaps' grids (⌈gap W/h_e⌉ cells), so the flaps share their front nodes with the base's rear
-//!   column and the mesh is conforming; the gaps hold no triangles. With gap = 0 the cuts have
-//!   zero width: neighbouring flaps have separate (coincident) nodes along the cut and meet only
-//!   in the base node at its rear edge. Element sizes above the flap width are rejected.
+//! - **Finger**: one lattice over the whole outline: bands across each flap span x ∈ [0, L],
+//!   bands across a gap only the base, x ∈ [(1 − base_length) L, L]. The flaps' y-grids
+//!   (max(⌈w/h_e⌉, 4) bands, even, w the flap width) and the gaps' (⌈gap W/h_e⌉) make the rows;
+//!   the joint x = (1 − base_length) L is a seam, a node on every row, so no triangle straddles
+//!   it and the flaps' triangles meet the base's along it. With gap = 0 the cuts have zero
+//!   width: neighbouring flaps have separate (coincident) nodes along the cut and meet only in
+//!   the base node at its rear edge.
 //!
-//! Cell counts use a ceiling tolerant to round-off, so h_e = L/n gives exactly n cells.
+//! Column counts use a ceiling tolerant to round-off, so h_e = L/n gives exactly n columns.
 //! Triangles are counter-clockwise seen from +z and tagged with their [`Part`]. Their reference
 //! magnetization is the mean of the design's profile over the triangle: the profile depends on
 //! x only (for a given part), so the mean is the average along x weighted by the triangle's chord
-//! length, sampled at 32 midpoints; segment boundaries inside a triangle are averaged and those
-//! on grid lines are exact.
+//! length, sampled at 32 midpoints; segment boundaries inside a triangle are averaged, and a
+//! boundary on a column is exact (it cuts each triangle through a vertex and the midpoint of the
+//! opposite side, into halves the samples weigh evenly).
 //!
 //! Rejected (as [`MeshError`], never a panic): element sizes that are not finite and positive or
 //! exceed the width (the flap width for a finger), meshes of more than 200 000 triangles, and
@@ -124,7 +125,7 @@ pub enum MeshError {
 /// How fine a mesh must be across each part, whatever the requested element size.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Grading {
-    /// Elements across every part, at the least (even keeps a criss-cross grid mirror-symmetric).
+    /// Elements across every part, at the least.
     pub min_across: f64,
     /// Largest length of an element along x over its width across.
     pub max_aspect: f64,
@@ -134,11 +135,12 @@ pub struct Grading {
 
 impl Grading {
     /// The shell's: at least four elements across every part (three are needed to resolve a
-    /// part's bending and the flow across it; four keeps the grid symmetric), elements at most
-    /// twice as long as they are wide.
+    /// part's bending and the flow across it), elements at most 1.2 times as long as they are
+    /// wide (near-equilateral: on 2:1 triangles the magnetic cantilever's error at the default
+    /// size is 2.9 %, on these 0.7 %).
     pub const SHELL: Grading = Grading {
         min_across: 4.0,
-        max_aspect: 2.0,
+        max_aspect: 1.2,
         across_over_along: 1.0,
     };
 }
@@ -172,15 +174,22 @@ pub fn mesh_graded(design: &Design, element_size: f64, g: Grading) -> Result<She
             check_size(h, w, "at most the width W")?;
             let mut flat = Flat::default();
             let (hx, hy) = across(h, w, g);
-            let (nx, ny) = (cells(l, hx), cells(w, hy).max(g.min_across));
+            let (nx, ny) = (cells(l, hx), even(cells(w, hy).max(g.min_across)));
             check_budget(2.0 * nx * ny, h)?;
-            flat.block(
+            let band = Band {
+                x0: 0.0,
+                x1: l,
+                joint: 0.0,
+                rear: Part::Base,
+                front: Part::Base,
+                owner: 0,
+            };
+            flat.lattice(
                 &linspace(0.0, l, nx),
                 &linspace(-0.5 * w, 0.5 * w, ny),
-                (0, 0),
-                (nx as usize, ny as usize),
-                None,
-                Part::Base,
+                &vec![Some(band); ny as usize],
+                &[],
+                0.0,
             );
             flat
         }
@@ -202,19 +211,26 @@ pub fn mesh_graded(design: &Design, element_size: f64, g: Grading) -> Result<She
 }
 
 impl ShellMesh {
-    /// The mesh of a cantilever clamped at x = `x_clamp` (0 or L) by its first two columns of
-    /// nodes: stretched along x so that the clamped column of elements straddles the clamp,
-    /// from h/2 beyond it to h/2 inside (h its width). A rotation-free shell's slope is fixed
-    /// over the clamped elements, so its discrete root is their middle: here the clamp itself,
-    /// and the free length is L (not L − h/2, an error of first order in h). The part beyond
-    /// the clamp carries the magnetization at the clamp (it is held, so it does no work).
-    pub fn straddling_clamp(&self, design: &Design, x_clamp: f64) -> ShellMesh {
+    /// The mesh of a cantilever clamped at x = `x_clamp` (0 or L), and the nodes the clamp
+    /// holds: every node of every triangle that touches the end, so each of those triangles is
+    /// held whole (a rotation-free shell's slope lives in a triangle, not at a node). These reach
+    /// a distance h from the end (one column of the lattice). The mesh is stretched along x so
+    /// that the held elements straddle the clamp, from h/2 beyond it to h/2 inside: a
+    /// rotation-free shell's slope is fixed over the held elements, so its discrete root is
+    /// their middle, here the clamp itself, and the free length is L (not L − h/2, an error of
+    /// first order in h). The part beyond the clamp carries the magnetization at the clamp (it
+    /// is held, so it does no work).
+    pub fn clamped(&self, design: &Design, x_clamp: f64) -> (ShellMesh, Vec<bool>) {
         let l = design.length();
         let mut d: Vec<f64> = self.nodes.iter().map(|p| (p.x - x_clamp).abs()).collect();
-        let mut cols = d.clone();
-        cols.sort_by(f64::total_cmp);
-        cols.dedup_by(|a, b| (*a - *b).abs() < 1e-9 * l);
-        let h = cols.get(1).copied().unwrap_or(0.0);
+        let end = d.iter().copied().fold(f64::INFINITY, f64::min) + 1e-9 * l;
+        let h = self
+            .triangles
+            .iter()
+            .filter(|t| t.iter().any(|&i| d[i] <= end))
+            .flat_map(|t| t.map(|i| d[i]))
+            .fold(0.0, f64::max);
+        let held: Vec<bool> = d.iter().map(|&d| d <= h + 1e-9 * l).collect();
         let sign = if x_clamp < 0.5 * l { 1.0 } else { -1.0 };
         let stretch = (l + 0.5 * h) / l;
         d.iter_mut().for_each(|d| *d = *d * stretch - 0.5 * h);
@@ -226,8 +242,9 @@ impl ShellMesh {
             let p = mesh.nodes[i];
             Vector2::new(p.x.clamp(0.0, l), p.y)
         });
-        mesh
+        (mesh, held)
     }
+
     /// Total reference area [m²].
     pub fn area(&self) -> f64 {
         (0..self.triangles.len())
@@ -311,11 +328,29 @@ fn cells(length: f64, h: f64) -> f64 {
     (length / h - 1e-9).ceil().max(1.0)
 }
 
+/// The even number at or above `n` (a whole number), so that rows mirror about the mid-line.
+fn even(n: f64) -> f64 {
+    2.0 * (0.5 * n).ceil()
+}
+
 /// `n + 1` equally spaced values from `a` to `b`.
 fn linspace(a: f64, b: f64, n: f64) -> Vec<f64> {
     // n is a small whole number here (checked against the triangle budget).
     let n = n as usize;
     (0..=n).map(|i| a + (b - a) * i as f64 / n as f64).collect()
+}
+
+/// The strip between two rows of a [`Flat::lattice`]: x from `x0` to `x1`, its triangles of
+/// part `rear` before x = `joint` and `front` after it, its nodes before the lattice's
+/// `shared_from` those of `owner`.
+#[derive(Debug, Clone, Copy)]
+struct Band {
+    x0: f64,
+    x1: f64,
+    joint: f64,
+    rear: Part,
+    front: Part,
+    owner: usize,
 }
 
 /// A flat triangulation under construction.
@@ -327,48 +362,100 @@ struct Flat {
 }
 
 impl Flat {
-    /// Adds a structured block on the grid `xs` × `ys` and returns its node indices (column
-    /// after column: index i·ys.len() + j). `cell_offset` places the block's cells in the global
-    /// grid of `cell_count` cells, whose quadrants set the diagonals; `last_column` gives
-    /// existing nodes to reuse for the column at `xs.last()`.
-    fn block(
+    /// Adds a structured film of offset rows: row r lies at y = `ys[r]`, and `bands[r]` (if
+    /// any) covers the strip between rows r and r + 1. Even rows carry nodes on the columns
+    /// `xs`, odd rows halfway between them, and every row also at the ends of its bands and on
+    /// the `seams`. Each band is triangulated between seams by advancing along its two rows,
+    /// always by the shorter new edge. Away from the seams and ends this is a three-directional
+    /// lattice in which every triangle's neighbours are translates of one another, so the
+    /// per-triangle curvatures of a uniform bend or twist are exact and in balance (a grid of
+    /// cells cut along diagonals has this only where all diagonals run one way, and loses a
+    /// mirror symmetry). Columns and rows symmetric about x = L/2 and y = 0, with an even
+    /// number of bands, give a mesh with both mirror symmetries. Nodes at x below
+    /// `shared_from` belong to their band's owner, so two flaps keep their own nodes along a
+    /// zero-width cut.
+    fn lattice(
         &mut self,
         xs: &[f64],
         ys: &[f64],
-        cell_offset: (usize, usize),
-        cell_count: (usize, usize),
-        last_column: Option<&[usize]>,
-        part: Part,
-    ) -> Vec<usize> {
-        let ny = ys.len();
-        let mut ids = Vec::with_capacity(xs.len() * ny);
-        for (i, &x) in xs.iter().enumerate() {
-            for (j, &y) in ys.iter().enumerate() {
-                let shared = last_column
-                    .filter(|_| i + 1 == xs.len())
-                    .and_then(|c| c.get(j).copied());
-                ids.push(shared.unwrap_or_else(|| {
-                    self.nodes.push(Vector2::new(x, y));
-                    self.nodes.len() - 1
-                }));
-            }
-        }
-        for i in 0..xs.len().saturating_sub(1) {
-            for j in 0..ny.saturating_sub(1) {
-                let (n00, n10) = (ids[i * ny + j], ids[(i + 1) * ny + j]);
-                let (n01, n11) = (ids[i * ny + j + 1], ids[(i + 1) * ny + j + 1]);
-                let left = 2 * (cell_offset.0 + i) < cell_count.0;
-                let lower = 2 * (cell_offset.1 + j) < cell_count.1;
-                let pair = if left == lower {
-                    [[n00, n10, n11], [n00, n11, n01]]
-                } else {
-                    [[n00, n10, n01], [n10, n11, n01]]
+        bands: &[Option<Band>],
+        seams: &[f64],
+        shared_from: f64,
+    ) {
+        let tol = 1e-9 * (xs[xs.len() - 1] - xs[0]).abs().max(f64::MIN_POSITIVE);
+        let inside = |x: f64, b: &Band| x >= b.x0 - tol && x <= b.x1 + tol;
+        let rows: Vec<Vec<f64>> = (0..ys.len())
+            .map(|r| {
+                let mut row = Vec::new();
+                for b in [r.checked_sub(1), Some(r)]
+                    .into_iter()
+                    .flatten()
+                    .filter_map(|k| bands.get(k).copied().flatten())
+                {
+                    if r % 2 == 0 {
+                        row.extend(xs.iter().copied().filter(|&x| inside(x, &b)));
+                    } else {
+                        row.extend(
+                            xs.windows(2)
+                                .filter(|c| inside(c[0], &b) && inside(c[1], &b))
+                                .map(|c| 0.5 * (c[0] + c[1])),
+                        );
+                    }
+                    row.extend([b.x0, b.x1]);
+                    row.extend(seams.iter().copied().filter(|&x| inside(x, &b)));
+                }
+                row.sort_by(f64::total_cmp);
+                row.dedup_by(|a, b| (*a - *b).abs() < tol);
+                row
+            })
+            .collect();
+        let mut ids: HashMap<(usize, usize, usize), usize> = HashMap::new();
+        let mut node = |r: usize, k: usize, owner: usize, nodes: &mut Vec<Vector2<f64>>| {
+            let x = rows[r][k];
+            let owner = if x < shared_from - tol { owner } else { 0 };
+            *ids.entry((r, k, owner)).or_insert_with(|| {
+                nodes.push(Vector2::new(x, ys[r]));
+                nodes.len() - 1
+            })
+        };
+        for (r, band) in bands.iter().enumerate() {
+            let Some(b) = band else { continue };
+            let mut cuts: Vec<f64> = seams
+                .iter()
+                .copied()
+                .filter(|&x| x > b.x0 + tol && x < b.x1 - tol)
+                .collect();
+            cuts.insert(0, b.x0);
+            cuts.push(b.x1);
+            for span in cuts.windows(2) {
+                let within = |row: &Vec<f64>| -> Vec<usize> {
+                    (0..row.len())
+                        .filter(|&k| row[k] >= span[0] - tol && row[k] <= span[1] + tol)
+                        .collect()
                 };
-                self.triangles.extend(pair);
-                self.parts.extend([part; 2]);
+                let (lo, hi) = (within(&rows[r]), within(&rows[r + 1]));
+                let (xa, xb) = (&rows[r], &rows[r + 1]);
+                let (mut i, mut k) = (0, 0);
+                while i + 1 < lo.len() || k + 1 < hi.len() {
+                    let advance_lower = k + 1 == hi.len()
+                        || (i + 1 < lo.len()
+                            && (xa[lo[i + 1]] - xb[hi[k]]).abs()
+                                < (xb[hi[k + 1]] - xa[lo[i]]).abs() - tol);
+                    let tri = if advance_lower {
+                        i += 1;
+                        [(r, lo[i - 1]), (r, lo[i]), (r + 1, hi[k])]
+                    } else {
+                        k += 1;
+                        [(r, lo[i]), (r + 1, hi[k]), (r + 1, hi[k - 1])]
+                    };
+                    let centre = tri.iter().map(|&(q, j)| rows[q][j]).sum::<f64>() / 3.0;
+                    self.triangles
+                        .push(tri.map(|(q, j)| node(q, j, b.owner, &mut self.nodes)));
+                    self.parts
+                        .push(if centre < b.joint { b.rear } else { b.front });
+                }
             }
         }
-        ids
     }
 
     /// Adds the magnetization, the hinges and the third dimension.
@@ -423,7 +510,7 @@ fn finger(l: f64, w: f64, spec: &FingerSpec, h: f64, g: Grading) -> Result<Flat,
     let (hx, hy) = across(h, flap_w, g);
     let x_joint = (1.0 - bl) * l;
     let (nx_flap, nx_base) = (cells(x_joint, hx), cells(l - x_joint, hx));
-    let ny_flap = cells(flap_w, hy).max(g.min_across);
+    let ny_flap = even(cells(flap_w, hy).max(g.min_across));
     let ny_gap = if gap > 0.0 { cells(gap * w, hy) } else { 0.0 };
     let ny_base = 3.0 * ny_flap + 2.0 * ny_gap;
     check_budget(2.0 * (nx_base * ny_base + 3.0 * nx_flap * ny_flap), h)?;
@@ -444,32 +531,25 @@ fn finger(l: f64, w: f64, spec: &FingerSpec, h: f64, g: Grading) -> Result<Flat,
     }
 
     let mut flat = Flat::default();
-    let cell_count = ((nx_flap + nx_base) as usize, ys.len() - 1);
-    let base = flat.block(
-        &linspace(x_joint, l, nx_base),
-        &ys,
-        (nx_flap as usize, 0),
-        cell_count,
-        None,
-        Part::Base,
-    );
-    let xs_flap = linspace(0.0, x_joint, nx_flap);
-    for (k, &(j0, j1)) in ranges.iter().enumerate() {
-        let part = if k == 1 {
-            Part::CentralFlap
-        } else {
-            Part::OuterFlaps
-        };
-        // The base's first column (x = x_joint) is its first ys.len() node indices.
-        flat.block(
-            &xs_flap,
-            &ys[j0..=j1],
-            (0, j0),
-            cell_count,
-            Some(&base[j0..=j1]),
-            part,
-        );
-    }
+    let mut xs = linspace(0.0, x_joint, nx_flap);
+    xs.extend(&linspace(x_joint, l, nx_base)[1..]);
+    let bands: Vec<Option<Band>> = (0..ys.len() - 1)
+        .map(|r| {
+            let flap = ranges.iter().position(|&(j0, j1)| (j0..j1).contains(&r));
+            Some(Band {
+                x0: if flap.is_some() { 0.0 } else { x_joint },
+                x1: l,
+                joint: x_joint,
+                rear: match flap {
+                    Some(1) => Part::CentralFlap,
+                    _ => Part::OuterFlaps,
+                },
+                front: Part::Base,
+                owner: flap.map_or(0, |k| k + 1),
+            })
+        })
+        .collect();
+    flat.lattice(&xs, &ys, &bands, &[x_joint], x_joint);
     Ok(flat)
 }
 
@@ -847,7 +927,7 @@ mod tests {
     }
 
     #[test]
-    fn rectangle_area_grid_and_diagonals() {
+    fn rectangle_area_lattice_and_mirrors() {
         for name in ["carangiform", "anguilliform", "drag-induced"] {
             let d = design(name);
             let m = default_mesh(&d);
@@ -856,35 +936,40 @@ mod tests {
         let d = design("anguilliform");
         let h = DEFAULT_ELEMENT_SIZE_OVER_L * d.length();
         let m = mesh_design(&d, h).unwrap();
-        let (nx, ny) = (22, 4); // ⌈5/0.23⌉, and at least 4 across 0.625
-        assert_eq!(m.nodes.len(), (nx + 1) * (ny + 1));
-        assert_eq!(m.triangles.len(), 2 * nx * ny);
+        // Four across 0.625 mm (0.156 mm), so columns 1.2 times that apart: ⌈5/0.1875⌉ = 27.
+        let (nx, ny) = (27, 4);
+        // Even rows on the nx + 1 columns, odd rows between them and at both ends.
+        assert_eq!(m.nodes.len(), 3 * (nx + 1) + 2 * (nx + 2));
+        assert_eq!(m.triangles.len(), ny * (2 * nx + 1));
         assert_eq!(m.nodes_at_x(0.0, 1e-12).len(), ny + 1);
         assert_eq!(m.nodes_at_x(d.length(), 1e-12).len(), ny + 1);
-        // h = L/n gives exactly n cells; a size above W/4 still gives four across, with
-        // elements at most twice as long as wide.
-        let m = mesh_design(&d, d.length() / 20.0).unwrap();
-        assert_eq!(m.triangles.len(), 2 * 20 * 4);
+        // A size above W/4 still gives four across.
         let m = mesh_design(&d, 0.9 * d.width()).unwrap();
         assert_eq!(m.nodes_at_x(0.0, 1e-12).len(), 5);
-        assert_eq!(m.nodes_at_x(d.width() / 2.0, 1e-12).len(), 5);
-        // Diagonals: as many rising as falling (to one column's worth).
-        let m = default_mesh(&design("carangiform"));
-        let (mut rising, mut falling) = (0i64, 0i64);
-        for &[a, b, ..] in &m.hinges {
-            let e = m.nodes[b] - m.nodes[a];
-            if e.x.abs() > 1e-12 && e.y.abs() > 1e-12 {
-                if e.x * e.y > 0.0 {
-                    rising += 1;
-                } else {
-                    falling += 1;
-                }
-            }
+        // h = L/n gives exactly n columns where the width does not limit it.
+        let d = design("carangiform");
+        let m = mesh_design(&d, d.length() / 20.0).unwrap();
+        assert_eq!(m.triangles.len(), 20 * 41);
+        // Both mirror symmetries, about x = L/2 and y = 0, triangle by triangle.
+        for name in ["carangiform", "anguilliform", "drag-induced"] {
+            let d = design(name);
+            let m = default_mesh(&d);
+            let key = |p: Vector3<f64>| ((p.x * 1e9).round() as i64, (p.y * 1e9).round() as i64);
+            let set = |f: &dyn Fn(Vector3<f64>) -> Vector3<f64>| -> HashSet<[(i64, i64); 3]> {
+                m.triangles
+                    .iter()
+                    .map(|t| {
+                        let mut k = t.map(|i| key(f(m.nodes[i])));
+                        k.sort();
+                        k
+                    })
+                    .collect()
+            };
+            let l = d.length();
+            let same = set(&|p| p);
+            assert!(set(&|p| Vector3::new(l - p.x, p.y, 0.0)) == same, "{name}: x mirror");
+            assert!(set(&|p| Vector3::new(p.x, -p.y, 0.0)) == same, "{name}: y mirror");
         }
-        assert!(
-            rising > 0 && (rising - falling).abs() <= 1,
-            "{rising} rising, {falling} falling"
-        );
     }
 
     #[test]
@@ -1037,7 +1122,7 @@ mod tests {
 
     #[test]
     fn magnetization_moment_matches_the_profile() {
-        // Grid lines on the segment boundaries (0.45 L, and 0.67 L): exact.
+        // Segment boundaries on columns (0.45 L, and 0.67 L): exact.
         for (name, n) in [("carangiform", 20.0), ("drag-induced", 100.0)] {
             let d = design(name);
             let m = mesh_design(&d, d.length() / n).unwrap();
