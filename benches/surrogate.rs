@@ -1,7 +1,9 @@
 //! Surrogate speed: 5 cycles of each paper swimmer at the default resolution, at the paper's
-//! best (Mn, Fn) point; and the cost of one cycle versus segments per length.
+//! best (Mn, Fn) point; the cost of one cycle versus segments per length; and one cycle of each
+//! swimmer with the film hydrodynamics, and of the carangiform against the carried mesh's
+//! element size.
 //!
-//! Run: `cargo bench --bench surrogate`.
+//! Run: `cargo bench --bench surrogate` (`-- film` for the film groups alone).
 use criterion::{Criterion, criterion_group, criterion_main};
 use magswim::io::design_file::load_design;
 use magswim::rod::RodModel;
@@ -60,5 +62,59 @@ fn scaling(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, paper_swimmers, scaling);
+/// The five designs at their own (Mn, Fn), one cycle, with the film hydrodynamics.
+fn film_swimmers(c: &mut Criterion) {
+    let mut g = c.benchmark_group("film_1_cycle");
+    g.sample_size(10);
+    for name in [
+        "carangiform",
+        "anguilliform",
+        "drag-induced",
+        "field-induced",
+        "finger-shaped",
+    ] {
+        let path = repo(&format!("designs/{name}.toml"));
+        let d = load_design(&path, &[]).unwrap();
+        let model = RodModel::load(Some(&path), &["hydrodynamics=film".into()]).unwrap();
+        let run = RunOptions {
+            cycles: 1,
+            ..Default::default()
+        };
+        g.bench_function(name, |b| {
+            b.iter(|| black_box(model.simulate(&d, &run).unwrap().metrics.blpc))
+        });
+    }
+    g.finish();
+}
+
+/// The carangiform's cycle against the carried mesh's element length (1/L: elements along).
+fn film_scaling(c: &mut Criterion) {
+    let mut g = c.benchmark_group("film_carangiform_1_cycle_vs_elements_along");
+    g.sample_size(10);
+    let path = repo("designs/carangiform.toml");
+    let d = load_design(&path, &[]).unwrap();
+    for n in [6, 12, 24] {
+        let sets = [
+            "hydrodynamics=film".to_string(),
+            format!("film_element_over_l={}", 1.0 / n as f64),
+        ];
+        let model = RodModel::load(Some(&path), &sets).unwrap();
+        let run = RunOptions {
+            cycles: 1,
+            ..Default::default()
+        };
+        g.bench_function(format!("{n}"), |b| {
+            b.iter(|| black_box(model.simulate(&d, &run).unwrap().metrics.blpc))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    paper_swimmers,
+    scaling,
+    film_swimmers,
+    film_scaling
+);
 criterion_main!(benches);
