@@ -163,7 +163,7 @@ fn full_model_bad_mesh_request_and_unsupported_commands() {
     let out = dir.path().join("out");
     let o = out.to_str().unwrap();
     let d = "designs/anguilliform.toml";
-    // An element larger than the film's width.
+    // A mesh too fine to build (an element larger than the width is refined across it).
     assert_bad(
         &[
             "deform",
@@ -175,7 +175,7 @@ fn full_model_bad_mesh_request_and_unsupported_commands() {
             "--angle",
             "90",
             "--set",
-            "full.element_size_over_l=0.5",
+            "full.element_size_over_l=1e-4",
             "--out",
             o,
         ],

@@ -5,8 +5,10 @@
 //! at a target element size `h_e` ([`DEFAULT_ELEMENT_SIZE_OVER_L`] · L is the paper's
 //! ds = 0.23 mm for L = 5 mm):
 //!
-//! - **Rectangle**: a structured grid of nx = ⌈L/h_e⌉ by ny = max(⌈W/h_e⌉, 2) cells (so at
-//!   least two elements across the width), each cell cut into two triangles along one diagonal.
+//! - **Rectangle**: a structured grid of ny = max(⌈W/h_y⌉, 4) cells across, h_y = min(h_e, W/4),
+//!   by nx = ⌈L/h_x⌉ along, h_x = min(h_e, 2 h_y) (the shell's [`Grading`]: four elements across
+//!   every part, at most twice as long as wide), each cell cut into two triangles along one
+//!   diagonal.
 //!   The diagonals alternate in a checkerboard (cell (i, j) takes the diagonal from its
 //!   lower-left to its upper-right corner when i + j is even, the other one when odd), so every
 //!   2 × 2 block is a union jack and the mesh has no preferred diagonal direction.
@@ -16,8 +18,7 @@
 //!   ends of a slender ellipse (spacing twice the local half-width there); its edges are kept
 //!   as constraints that the refinement never splits, so every boundary node lies on the
 //!   ellipse. Triangles with a smallest angle under 28° or an area over 0.6 times the target
-//!   size squared get their circumcentre inserted. The target size is min(h_e, W/2), again at
-//!   least two elements across the width.
+//!   size squared get their circumcentre inserted. The target size is min(h_e, W/4).
 //! - **Finger**: the base rectangle x ∈ [(1 − base_length) L, L] and three flap rectangles
 //!   x ∈ [0, (1 − base_length) L] of width `flap_width()`·W centred at `flap_offsets()`·W, each a
 //!   structured block as above (the checkerboard is global, so it continues across blocks). The
@@ -25,7 +26,8 @@
 //!   gaps' grids (⌈gap W/h_e⌉ cells), so the flaps share their front nodes with the base's rear
 //!   column and the mesh is conforming; the gaps hold no triangles. With gap = 0 the cuts have
 //!   zero width: neighbouring flaps have separate (coincident) nodes along the cut and meet only
-//!   in the base node at its rear edge. Element sizes above the flap width are rejected.
+//!   in the base node at its rear edge. Element sizes above the flap width are refined across
+//!   the flaps.
 //!
 //! Cell counts use a ceiling tolerant to round-off, so h_e = L/n gives exactly n cells.
 //! Triangles are counter-clockwise seen from +z and tagged with their [`Part`]. Their reference
@@ -35,7 +37,8 @@
 //! on grid lines are exact.
 //!
 //! Rejected (as [`MeshError`], never a panic): element sizes that are not finite and positive or
-//! exceed the width (the flap width for a finger), meshes of more than 200 000 triangles, and
+//! exceed the length L (a size above a part's width is refined across the part, at least
+//! [`Grading::min_across`] elements), meshes of more than 200 000 triangles, and
 //! geometry with zero area (non-positive dimensions, flaps of zero length or width).
 use crate::design::{Design, FingerSpec, Magnetization, Outline, Part};
 use nalgebra::{Vector2, Vector3};
@@ -141,8 +144,9 @@ impl Grading {
 
 /// Meshes a validated design with target element size `h_e` [m] and the shell's grading.
 ///
-/// Errors if `element_size` is not finite and positive or exceeds the width (the flap width for
-/// a finger), if the mesh would have more than 200 000 triangles, or if the geometry has no area.
+/// Errors if `element_size` is not finite and positive or exceeds the length L (a size above a
+/// part's width is refined across it: [`Grading`]), if the mesh would have more than 200 000
+/// triangles, or if the geometry has no area.
 pub fn mesh_design(design: &Design, element_size: f64) -> Result<ShellMesh, MeshError> {
     mesh_graded(design, element_size, Grading::SHELL)
 }
@@ -165,7 +169,7 @@ pub fn mesh_graded(design: &Design, element_size: f64, g: Grading) -> Result<She
     let h = element_size;
     let flat = match (design.geometry.outline, &design.geometry.finger) {
         (Outline::Rectangle, _) => {
-            check_size(h, w, "at most the width W")?;
+            check_size(h, l, "at most the length L")?;
             let mut flat = Flat::default();
             let (hx, hy) = across(h, w, g);
             let (nx, ny) = (cells(l, hx), cells(w, hy).max(g.min_across));
@@ -180,7 +184,7 @@ pub fn mesh_graded(design: &Design, element_size: f64, g: Grading) -> Result<She
             flat
         }
         (Outline::Ellipse, _) => {
-            check_size(h, w, "at most the width W")?;
+            check_size(h, l, "at most the length L")?;
             ellipse(l, w, h, g)?
         }
         (Outline::Finger, Some(spec)) => finger(l, w, spec, h, g)?,
@@ -410,7 +414,7 @@ fn finger(l: f64, w: f64, spec: &FingerSpec, h: f64, g: Grading) -> Result<Flat,
         });
     }
     let flap_w = spec.flap_width() * w;
-    check_size(h, w, "at most the width W")?;
+    check_size(h, l, "at most the length L")?;
     // The flaps set the grid: the base shares their y-lines.
     let (hx, hy) = across(h, flap_w, g);
     let x_joint = (1.0 - bl) * l;
@@ -1058,9 +1062,9 @@ mod tests {
     #[test]
     fn bad_element_sizes_and_geometry_are_errors() {
         let d = design("carangiform");
-        for h in [f64::NAN, f64::INFINITY, 0.0, -1e-4, 1.01 * d.width()] {
+        for h in [f64::NAN, f64::INFINITY, 0.0, -1e-4, 1.01 * d.length()] {
             let e = mesh_design(&d, h).unwrap_err();
-            assert!(matches!(e, MeshError::ElementSize { max, .. } if max == d.width()));
+            assert!(matches!(e, MeshError::ElementSize { max, .. } if max == d.length()));
             assert!(e.to_string().starts_with("element_size"), "{e}");
         }
         let e = mesh_design(&d, 1e-6).unwrap_err();
@@ -1077,10 +1081,29 @@ mod tests {
         assert!(e.to_string().contains("element_size"), "{e}");
         let e = mesh_design(&ellipse_design(5.0, 5.0), 1e-6).unwrap_err();
         assert!(matches!(e, MeshError::TooManyTriangles { .. }), "{e}");
-        assert!(matches!(
-            mesh_design(&ellipse_design(5.0, 1.0), 1.1e-3),
-            Err(MeshError::ElementSize { .. })
-        ));
+        // An element wider than the film is refined across it: on the rectangle four cells
+        // across (five rows of nodes), at most twice as long as wide; on the ellipse every edge
+        // within 1.5 × W/4, the target size (its refinement bounds the area and angles, not the
+        // edges).
+        let r = design("drag-induced");
+        let m = mesh_design(&r, 1.5 * r.width()).unwrap();
+        let mut rows: Vec<f64> = m.nodes.iter().map(|p| p.y).collect();
+        rows.sort_by(f64::total_cmp);
+        rows.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
+        assert_eq!(rows.len(), 5);
+        let e = ellipse_design(5.0, 1.0);
+        let m = mesh_design(&e, 1.1e-3).unwrap();
+        let longest = m
+            .triangles
+            .iter()
+            .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])))
+            .map(|(a, b)| (m.nodes[a] - m.nodes[b]).norm())
+            .fold(0.0, f64::max);
+        eprintln!(
+            "ellipse longest edge over W/4: {}",
+            longest / (0.25 * e.width())
+        );
+        assert!(longest <= 1.5 * 0.25 * e.width(), "{longest}");
 
         let f = design("finger-shaped");
         let spec = f.geometry.finger.unwrap();
