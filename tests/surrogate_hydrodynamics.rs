@@ -100,3 +100,31 @@ fn rigid_helicoid_couples_rotation_and_translation() {
         }
     }
 }
+
+/// Swimming, where the film bends: the carangiform of designs/ (corn syrup, Mn 70, Fn 34.8, the
+/// main job's start) swims at the same blpc on the film surrogate and on the full model within
+/// 15 % over 3 cycles (seen: 0.0080 against 0.0085, −6 %; RFT gives 0.0136, +60 %), both steady.
+#[test]
+fn film_surrogate_swims_the_carangiform_at_the_full_models_speed() {
+    use magswim::sim::{RunOptions, SimStatus};
+    let d = design("designs/carangiform.toml", &[]);
+    let run = RunOptions {
+        cycles: 3,
+        ..Default::default()
+    };
+    let rod = surrogate(&["hydrodynamics=film"]);
+    let full = FullModel::load(Some(&repo("designs/x.toml")), &[]).expect("full settings");
+    let (s, f) = (
+        rod.simulate(&d, &run).expect("surrogate"),
+        full.simulate(&d, &run).expect("full"),
+    );
+    let ratio = s.metrics.blpc / f.metrics.blpc;
+    assert!(
+        (ratio - 1.0).abs() < 0.15,
+        "film {} against full {}",
+        s.metrics.blpc,
+        f.metrics.blpc
+    );
+    assert_eq!(s.status, SimStatus::Steady);
+    assert_eq!(f.status, SimStatus::Steady);
+}
