@@ -15,6 +15,23 @@ fn repo(rel: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
 }
 
+/// Benches `cycles` cycles of `d` on `model` as `name` in group `g`.
+fn bench_run(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    model: &RodModel,
+    d: &magswim::design::Design,
+    cycles: usize,
+) {
+    let run = RunOptions {
+        cycles,
+        ..Default::default()
+    };
+    g.bench_function(name, |b| {
+        b.iter(|| black_box(model.simulate(d, &run).unwrap().metrics.blpc))
+    });
+}
+
 fn paper_swimmers(c: &mut Criterion) {
     let mut g = c.benchmark_group("surrogate_5_cycles");
     g.sample_size(10);
@@ -31,13 +48,7 @@ fn paper_swimmers(c: &mut Criterion) {
         d.set_mn(mn).unwrap();
         d.set_fn(fn_).unwrap();
         let model = RodModel::load(Some(&path), &[]).unwrap();
-        let run = RunOptions {
-            cycles: 5,
-            ..Default::default()
-        };
-        g.bench_function(name, |b| {
-            b.iter(|| black_box(model.simulate(&d, &run).unwrap().metrics.blpc))
-        });
+        bench_run(&mut g, name, &model, &d, 5);
     }
     g.finish();
 }
@@ -51,13 +62,7 @@ fn scaling(c: &mut Criterion) {
     d.set_fn(5.0).unwrap();
     for n in [12, 24, 48, 96] {
         let model = RodModel::load(Some(&path), &[format!("segments_per_length={n}")]).unwrap();
-        let run = RunOptions {
-            cycles: 1,
-            ..Default::default()
-        };
-        g.bench_function(format!("{n}"), |b| {
-            b.iter(|| black_box(model.simulate(&d, &run).unwrap().metrics.blpc))
-        });
+        bench_run(&mut g, &n.to_string(), &model, &d, 1);
     }
     g.finish();
 }
@@ -76,13 +81,7 @@ fn film_swimmers(c: &mut Criterion) {
         let path = repo(&format!("designs/{name}.toml"));
         let d = load_design(&path, &[]).unwrap();
         let model = RodModel::load(Some(&path), &["hydrodynamics=film".into()]).unwrap();
-        let run = RunOptions {
-            cycles: 1,
-            ..Default::default()
-        };
-        g.bench_function(name, |b| {
-            b.iter(|| black_box(model.simulate(&d, &run).unwrap().metrics.blpc))
-        });
+        bench_run(&mut g, name, &model, &d, 1);
     }
     g.finish();
 }
@@ -99,13 +98,7 @@ fn film_scaling(c: &mut Criterion) {
             format!("film_element_over_l={}", 1.0 / n as f64),
         ];
         let model = RodModel::load(Some(&path), &sets).unwrap();
-        let run = RunOptions {
-            cycles: 1,
-            ..Default::default()
-        };
-        g.bench_function(format!("{n}"), |b| {
-            b.iter(|| black_box(model.simulate(&d, &run).unwrap().metrics.blpc))
-        });
+        bench_run(&mut g, &n.to_string(), &model, &d, 1);
     }
     g.finish();
 }

@@ -56,7 +56,7 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
             "no swimming (steady or unsteady) point to verify in the given sweeps"
         ));
     }
-    let (mut rows, _) = verify(&cases, cycles)?;
+    let mut rows = verify(&cases, cycles)?;
     for pair in args.paired.chunks(2) {
         rows.extend(paired_rows(&pair[0], &pair[1])?);
     }

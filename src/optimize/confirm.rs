@@ -218,11 +218,12 @@ pub fn run(args: &Request, opened: Opened) -> Result<Job> {
             .iter()
             .find(|(x, _)| *x == best.x)
             .map(|(_, summary)| summary.clone());
-        let mut predictions = match kept {
-            Some(_) => predict(&winner, &[ModelKind::Surrogate], args.cycles, all_threads())?,
-            // Resumed in a new process: run it again.
-            None => predict(&winner, &BOTH_MODELS, args.cycles, all_threads())?,
+        // Resumed in a new process, the confirmed run is not kept: run it again.
+        let rerun: &[ModelKind] = match kept {
+            Some(_) => &[ModelKind::Surrogate],
+            None => &BOTH_MODELS,
         };
+        let mut predictions = predict(&winner, rerun, args.cycles, all_threads())?;
         if let Some(summary) = kept {
             predictions.insert(ModelKind::Full.name().into(), summary);
         }

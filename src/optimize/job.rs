@@ -19,7 +19,7 @@ use crate::model::ModelKind;
 use crate::numerics::parallel::all_threads;
 use crate::plot::write_parity;
 use crate::setup::Setup;
-use crate::study::verify::{VerifyRow, predict, verify};
+use crate::study::verify::{VerifyRow, agreement, predict, verify};
 use anyhow::{Context, Result, bail};
 use argmin::core::checkpointing::Checkpoint;
 use argmin::core::observers::Observe;
@@ -320,7 +320,8 @@ fn single(args: &Request, opened: Opened) -> Result<Job> {
             .iter()
             .map(|r| (problem.describe(&r.x), problem.setup_at(&r.x)))
             .collect();
-        let (rows, agreement) = verify(&cases, args.cycles)?;
+        let rows = verify(&cases, args.cycles)?;
+        let agreement = agreement(&rows);
         let order = |key: fn(&VerifyRow) -> f64| {
             let mut i: Vec<usize> = (0..rows.len()).collect();
             i.sort_by(|&a, &b| key(&rows[b]).total_cmp(&key(&rows[a])));

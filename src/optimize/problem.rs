@@ -211,7 +211,8 @@ impl Evaluator for SwimmerProblem {
     }
 
     fn evaluate_on(&self, x: &[f64], par: Par) -> Result<Outcome> {
-        let (design, sim) = self.setup_at(x).resolve(self.model)?;
+        let setup = self.setup_at(x);
+        let (design, sim) = setup.resolve(self.model)?;
         let th = sim.thresholds();
         let run = RunOptions {
             cycles: self.cycles,
@@ -220,8 +221,7 @@ impl Evaluator for SwimmerProblem {
         };
         let out = sim.simulate(&design, &run)?;
         if let Some(log) = &self.runs {
-            let label = self.setup_at(x).label();
-            let summary = run_summary(&label, &design, sim.name(), &out, self.cycles);
+            let summary = run_summary(&setup.label(), &design, sim.name(), &out, self.cycles);
             log.lock()
                 .expect("no evaluation panics holding the log")
                 .push((x.to_vec(), summary));

@@ -39,7 +39,8 @@ pub struct Assembly {
     /// A dense Jacobian term over all blocks (block order), set by non-local drag: the solve
     /// is then a dense LU of the whole Jacobian.
     pub dense: Option<Mat<f64>>,
-    dense_lu: Option<DenseLu>,
+    /// The dense solve's workspace: the LU, its right-hand side and scratch.
+    dense_lu: Option<(DenseLu, Mat<f64>, MemBuffer)>,
 }
 
 const NONE: u32 = u32::MAX;
@@ -251,11 +252,13 @@ impl Assembly {
 
     /// [`Assembly::solve`] with the dense term: the whole Jacobian in block order, LU.
     fn solve_dense(&mut self, delta: &mut [Vector3<f64>]) -> Result<(), BandedError> {
-        let (dense, lu) = (
-            self.dense.as_ref().expect("dense term"),
-            self.dense_lu
-                .get_or_insert_with(|| DenseLu::new(3 * self.n_blocks, Par::Seq)),
-        );
+        let n = 3 * self.n_blocks;
+        let dense = self.dense.as_ref().expect("dense term");
+        let (lu, rhs, mem) = self.dense_lu.get_or_insert_with(|| {
+            let lu = DenseLu::new(n, Par::Seq);
+            let mem = MemBuffer::new(lu.solve_scratch(1));
+            (lu, Mat::zeros(n, 1), mem)
+        });
         lu.lu.copy_from(dense);
         for (k, &(i, j)) in self.pairs.iter().enumerate() {
             for r in 0..3 {
@@ -264,11 +267,11 @@ impl Assembly {
                 }
             }
         }
-        let mut rhs = Mat::<f64>::zeros(3 * self.n_blocks, 1);
         for (i, g) in self.grad.iter().enumerate() {
             if self.fixed[i] {
                 for r in 0..3 {
-                    for c in 0..3 * self.n_blocks {
+                    rhs[(3 * i + r, 0)] = 0.0;
+                    for c in 0..n {
                         lu.lu[(3 * i + r, c)] = 0.0;
                         lu.lu[(c, 3 * i + r)] = 0.0;
                     }
@@ -282,8 +285,7 @@ impl Assembly {
         }
         lu.factor()
             .map_err(|p| BandedError::Singular { column: p.index })?;
-        let mut mem = MemBuffer::new(lu.solve_scratch(1));
-        lu.solve_in_place(rhs.as_mut(), MemStack::new(&mut mem));
+        lu.solve_in_place(rhs.as_mut(), MemStack::new(mem));
         for (i, d) in delta.iter_mut().enumerate() {
             *d = Vector3::new(rhs[(3 * i, 0)], rhs[(3 * i + 1, 0)], rhs[(3 * i + 2, 0)]);
         }

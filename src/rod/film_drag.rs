@@ -75,12 +75,14 @@ impl Attachment {
     }
 }
 
-/// Workspace of [`FilmDrag::resistance`]: the collocation matrix, its LU, the kinematics.
+/// Workspace of [`FilmDrag::resistance`]: the collocation matrix, its LU, the kinematics K and
+/// M⁻¹ K.
 pub struct FilmWork {
     mt: Mat<f64>,
     lu: DenseLu,
     mem: MemBuffer,
     k: Mat<f64>,
+    c: Mat<f64>,
 }
 
 /// The carried mesh and its single-layer quadrature.
@@ -109,6 +111,8 @@ impl FilmDrag {
             max_aspect: MAX_ASPECT,
             across_over_along: ACROSS_OVER_ALONG,
         };
+        // Elements no longer than the narrowest part is wide (a slender film's mesh follows its
+        // width along its length as well).
         let mesh = mesh_graded(design, (element_size_over_l * l).min(narrowest), grading)
             .map_err(|e| format!("surrogate.film_element_over_l: {e}"))?;
         let (graded, smooth) = ORDERS;
@@ -153,29 +157,33 @@ impl FilmDrag {
         &self.blocks
     }
 
-    /// The mesh nodes' positions in rod state `q`.
-    pub fn points(&self, q: &RodState) -> Vec<Vector3<f64>> {
-        self.attach
+    /// The mesh nodes' positions in rod state `q`, and their offsets d_p from the centreline.
+    fn points(&self, q: &RodState) -> (Vec<Vector3<f64>>, Vec<Vector3<f64>>) {
+        let d: Vec<Vector3<f64>> = self.attach.iter().map(|at| at.offset(q)).collect();
+        let x = self
+            .attach
             .iter()
-            .map(|at| q.x[at.a] * (1.0 - at.lambda) + q.x[at.b] * at.lambda + at.offset(q))
-            .collect()
+            .zip(&d)
+            .map(|(at, d)| q.x[at.a] * (1.0 - at.lambda) + q.x[at.b] * at.lambda + d)
+            .collect();
+        (x, d)
     }
 
     /// The generalized resistance R in state `q`, over the rod's blocks that carry the mesh
     /// ([`FilmDrag::blocks`], 3 rows and columns each): their drag is −R v for their rates v
     /// [SI]; the other blocks feel none.
     pub fn resistance(&self, q: &RodState, w: &mut FilmWork) -> Result<Mat<f64>, String> {
-        let x = self.points(q);
+        let (x, d) = self.points(q);
         self.quad
             .fill_collocation_transposed(&self.fluid, &x, &mut w.mt);
         w.lu.lu.copy_from(w.mt.transpose());
         w.lu.factor()
             .map_err(|p| format!("carried mesh: singular collocation ({p:?})"))?;
-        self.kinematics(q, &mut w.k);
+        self.kinematics(&d, &mut w.k);
         // C = M⁻¹ K, then the nodal forces G C, then R = Kᵀ G C.
-        let mut c = w.k.clone();
-        w.lu.solve_in_place(c.as_mut(), MemStack::new(&mut w.mem));
-        Ok(w.k.transpose() * self.quad.mass_product(&x, c.as_ref()))
+        w.c.copy_from(&w.k);
+        w.lu.solve_in_place(w.c.as_mut(), MemStack::new(&mut w.mem));
+        Ok(w.k.transpose() * self.quad.mass_product(&x, w.c.as_ref()))
     }
 
     /// A workspace for [`FilmDrag::resistance`].
@@ -187,15 +195,17 @@ impl FilmDrag {
             mt: Mat::zeros(n, n),
             lu,
             k: Mat::zeros(n, m),
+            c: Mat::zeros(n, m),
         }
     }
 
-    /// K: the mesh nodes' velocities per rate of a carrying block (3P × 3 blocks).
-    fn kinematics(&self, q: &RodState, k: &mut Mat<f64>) {
+    /// K: the mesh nodes' velocities per rate of a carrying block (3P × 3 blocks), for the
+    /// nodes' offsets `d` from the centreline.
+    fn kinematics(&self, d: &[Vector3<f64>], k: &mut Mat<f64>) {
         k.fill(0.0);
-        for (i, at) in self.attach.iter().enumerate() {
+        for (i, (at, d)) in self.attach.iter().zip(d).enumerate() {
             // ω × d = −d^ ω.
-            let skew = -hat(&at.offset(q));
+            let skew = -hat(d);
             for (block, weight) in [(at.a, 1.0 - at.lambda), (at.b, at.lambda)] {
                 if let Some(col) = self.slot[block].filter(|_| weight != 0.0) {
                     for c in 0..3 {
@@ -342,7 +352,8 @@ mod tests {
             .map(|i| Vector3::new((i as f64).sin(), (2.0 * i as f64).cos(), 0.3) * 1e-7)
             .collect();
         let mut k = Mat::zeros(3 * film.attach.len(), 3 * film.blocks.len());
-        film.kinematics(&q, &mut k);
+        let (x0, d0) = film.points(&q);
+        film.kinematics(&d0, &mut k);
         let mut v = Mat::<f64>::zeros(3 * film.blocks.len(), 1);
         for (j, &b) in film.blocks.iter().enumerate() {
             for c in 0..3 {
@@ -350,7 +361,6 @@ mod tests {
             }
         }
         let predicted = &k * &v;
-        let x0 = film.points(&q);
         // Only the carrying blocks move the mesh.
         let mut moved = delta.clone();
         for (i, m) in moved.iter_mut().enumerate() {
@@ -359,7 +369,7 @@ mod tests {
             }
         }
         q.update(&moved);
-        let x1 = film.points(&q);
+        let (x1, _) = film.points(&q);
         let scale = 1e-7;
         for (i, (a, b)) in x0.iter().zip(&x1).enumerate() {
             for c in 0..3 {

@@ -58,9 +58,10 @@ pub struct Stepper<'a> {
     /// Local error estimate of the last step (position relative to L, or frame turn [rad],
     /// whichever is larger), if it had two steps of history.
     pub error_estimate: Option<f64>,
-    drag: Frozen,
+    /// RFT's drag of each segment, frozen at the step's predictor (unused with `film`).
+    drag: Vec<SegmentDrag>,
     /// The film hydrodynamics, if the drag is non-local.
-    film: Option<(&'a FilmDrag, FilmWork)>,
+    film: Option<Film<'a>>,
     delta: Vec<Vector3<f64>>,
     newton_tol: f64,
     max_iter: usize,
@@ -76,12 +77,12 @@ pub struct Stepper<'a> {
     contact: Option<SelfContact>,
 }
 
-/// The drag operator frozen at a step's predictor.
-enum Frozen {
-    /// Per segment (RFT).
-    Local(Vec<SegmentDrag>),
-    /// The generalized resistance over all blocks ([`FilmDrag::resistance`]).
-    Film(Mat<f64>),
+/// The film hydrodynamics of a stepper: the carried mesh, its workspace, and its resistance over
+/// the carrying blocks frozen at the step's predictor ([`FilmDrag::resistance`]).
+struct Film<'a> {
+    drag: &'a FilmDrag,
+    work: FilmWork,
+    resistance: Mat<f64>,
 }
 
 /// Coefficients of q̇ ≈ c1 (q − q_n) − c0 (q_n − q_{n−1}).
@@ -113,7 +114,7 @@ impl<'a> Stepper<'a> {
             },
             error_estimate: None,
             state,
-            drag: Frozen::Local(Vec::new()),
+            drag: Vec::new(),
             film: None,
             delta: vec![Vector3::zeros(); nb],
             newton_tol,
@@ -141,7 +142,11 @@ impl<'a> Stepper<'a> {
 
     /// Takes the drag from the film hydrodynamics `film` instead of RFT.
     pub fn with_film(mut self, film: &'a FilmDrag) -> Self {
-        self.film = Some((film, film.work()));
+        self.film = Some(Film {
+            drag: film,
+            work: film.work(),
+            resistance: Mat::zeros(0, 0),
+        });
         self
     }
 
@@ -156,13 +161,15 @@ impl<'a> Stepper<'a> {
     }
 
     fn freeze_drag(&mut self, predictor: &RodState) -> Result<(), StepFailure> {
-        self.drag = match &mut self.film {
-            None => Frozen::Local(segment_drag(self.body, predictor)),
-            Some((film, work)) => Frozen::Film(
-                film.resistance(predictor, work)
-                    .map_err(StepFailure::LinearSolve)?,
-            ),
-        };
+        match &mut self.film {
+            None => self.drag = segment_drag(self.body, predictor),
+            Some(f) => {
+                f.resistance = f
+                    .drag
+                    .resistance(predictor, &mut f.work)
+                    .map_err(StepFailure::LinearSolve)?
+            }
+        }
         Ok(())
     }
 
@@ -370,8 +377,8 @@ impl<'a> Stepper<'a> {
         s: Scheme,
         nn: usize,
     ) {
-        if let (Frozen::Film(r), Some((film, _))) = (&self.drag, &self.film) {
-            let blocks = film.blocks();
+        if let Some(film) = &self.film {
+            let (r, blocks) = (&film.resistance, film.drag.blocks());
             let (v, theta) = self.rates(q, qn, prev_x, s, blocks);
             let rv = r * &v;
             let nb = self.asm.n_blocks();
@@ -401,15 +408,12 @@ impl<'a> Stepper<'a> {
             }
             return;
         }
-        let Frozen::Local(drag) = &self.drag else {
-            unreachable!("film drag handled above")
-        };
         for (e, seg) in self.body.segs.iter().enumerate() {
             let (a, b) = (seg.a, seg.b);
             let va = Self::velocity(&q.x[a], &qn.x[a], prev_x.map(|p| &p[a]), s);
             let vb = Self::velocity(&q.x[b], &qn.x[b], prev_x.map(|p| &p[b]), s);
             let (omega, theta) = self.spin_rate(&q.r[e], &qn.r[e], e, s);
-            let lin = drag[e].linearize(&((va + vb) * 0.5), &omega, &theta, s.c1);
+            let lin = self.drag[e].linearize(&((va + vb) * 0.5), &omega, &theta, s.c1);
             self.asm.grad[a] -= lin.force * 0.5;
             self.asm.grad[b] -= lin.force * 0.5;
             self.asm.grad[nn + e] -= lin.torque;
@@ -458,21 +462,17 @@ impl<'a> Stepper<'a> {
         prev_x: Option<&[Vector3<f64>]>,
         s: Scheme,
     ) -> (Vector3<f64>, Vector3<f64>) {
-        let drag = match (&self.drag, &self.film) {
-            (Frozen::Film(r), Some((film, _))) => {
-                let (v, _) = self.rates(q, qn, prev_x, s, film.blocks());
-                let load: Vec<f64> = (r * &v).col(0).iter().map(|x| -x).collect();
-                return film.net_load(q, &load, &Vector3::zeros());
-            }
-            (Frozen::Local(drag), _) => drag,
-            (Frozen::Film(_), None) => unreachable!("film drag without its film"),
-        };
+        if let Some(film) = &self.film {
+            let (v, _) = self.rates(q, qn, prev_x, s, film.drag.blocks());
+            let load: Vec<f64> = (&film.resistance * &v).col(0).iter().map(|x| -x).collect();
+            return film.drag.net_load(q, &load, &Vector3::zeros());
+        }
         let (mut force, mut torque) = (Vector3::zeros(), Vector3::zeros());
         for (e, seg) in self.body.segs.iter().enumerate() {
             let va = Self::velocity(&q.x[seg.a], &qn.x[seg.a], prev_x.map(|p| &p[seg.a]), s);
             let vb = Self::velocity(&q.x[seg.b], &qn.x[seg.b], prev_x.map(|p| &p[seg.b]), s);
             let (omega, _) = self.spin_rate(&q.r[e], &qn.r[e], e, s);
-            let (f, tq) = drag[e].load(&((va + vb) * 0.5), &omega);
+            let (f, tq) = self.drag[e].load(&((va + vb) * 0.5), &omega);
             let mid = (q.x[seg.a] + q.x[seg.b]) * 0.5;
             force += f;
             torque += mid.cross(&f) + tq;

@@ -276,26 +276,7 @@ impl FilmQuadrature {
                 })
             })
             .collect();
-        let n = reference.len();
-        let mut node_weight = vec![0.0; n];
-        let mut entries = Vec::new();
-        let mut values = Vec::new();
-        for ((t, rule), a) in triangles.iter().zip(&rules).zip(&ref_area) {
-            for j in 0..3 {
-                node_weight[t[j]] += a * rule.iter().map(|q| q.w * q.bary[j]).sum::<f64>();
-                for k in 0..3 {
-                    entries.push((t[j], t[k]));
-                    values.push(
-                        a * rule
-                            .iter()
-                            .map(|q| q.w * q.bary[j] * q.bary[k])
-                            .sum::<f64>(),
-                    );
-                }
-            }
-        }
-        let mass = SparseLu::new(n, &entries)?.factor(&values)?;
-        let local_mass = rules
+        let local_mass: Vec<[[f64; 3]; 3]> = rules
             .iter()
             .map(|rule| {
                 [0, 1, 2].map(|j| {
@@ -303,6 +284,25 @@ impl FilmQuadrature {
                 })
             })
             .collect();
+        let n = reference.len();
+        let mut node_weight = vec![0.0; n];
+        let mut entries = Vec::new();
+        let mut values = Vec::new();
+        for (((t, m), local), a) in triangles
+            .iter()
+            .zip(&moments)
+            .zip(&local_mass)
+            .zip(&ref_area)
+        {
+            for j in 0..3 {
+                node_weight[t[j]] += a * m[j].0;
+                for k in 0..3 {
+                    entries.push((t[j], t[k]));
+                    values.push(a * local[j][k]);
+                }
+            }
+        }
+        let mass = SparseLu::new(n, &entries)?.factor(&values)?;
         let film_area: f64 = ref_area.iter().sum();
         Ok(FilmQuadrature {
             reach: (NEAR * mean_edge).max(NEAR_SIZE * film_area.sqrt()),

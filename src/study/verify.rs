@@ -121,9 +121,9 @@ pub fn predict(
 pub const BOTH_MODELS: [ModelKind; 2] = [ModelKind::Surrogate, ModelKind::Full];
 
 /// Runs every case (label, setup with both models loaded) for `cycles` cycles on both models,
-/// in parallel.
-pub fn verify(cases: &[(String, Setup)], cycles: usize) -> Result<(Vec<VerifyRow>, Agreement)> {
-    let rows: Vec<VerifyRow> = parallel::map(cases, all_threads(), |(label, setup), inner| {
+/// in parallel: one row each ([`agreement`] sums them up).
+pub fn verify(cases: &[(String, Setup)], cycles: usize) -> Result<Vec<VerifyRow>> {
+    parallel::map(cases, all_threads(), |(label, setup), inner| {
         let predictions = predict(
             setup,
             &[ModelKind::Surrogate, ModelKind::Full],
@@ -152,9 +152,7 @@ pub fn verify(cases: &[(String, Setup)], cycles: usize) -> Result<(Vec<VerifyRow
         })
     })
     .into_iter()
-    .collect::<Result<_>>()?;
-    let agreement = agreement(&rows);
-    Ok((rows, agreement))
+    .collect()
 }
 
 /// How well the two models agree over `rows`.
