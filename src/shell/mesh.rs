@@ -21,15 +21,15 @@
 //!   ends of a slender ellipse (spacing twice the local half-width there); its edges are kept
 //!   as constraints that the refinement never splits, so every boundary node lies on the
 //!   ellipse. Triangles with a smallest angle under 28° or an area over 0.6 times the target
-//!   size squared get their circumcentre inserted. The target size is min(h_e, W/2), again at
-//!   least two elements across the width.
+//!   size squared get their circumcentre inserted. The target size is min(h_e, W/4).
 //! - **Finger**: one lattice over the whole outline: bands across each flap span x ∈ [0, L],
 //!   bands across a gap only the base, x ∈ [(1 − base_length) L, L]. The flaps' y-grids
 //!   (max(⌈w/h_e⌉, 4) bands, even, w the flap width) and the gaps' (⌈gap W/h_e⌉) make the rows;
 //!   the joint x = (1 − base_length) L is a seam, a node on every row, so no triangle straddles
 //!   it and the flaps' triangles meet the base's along it. With gap = 0 the cuts have zero
 //!   width: neighbouring flaps have separate (coincident) nodes along the cut and meet only in
-//!   the base node at its rear edge.
+//!   the base node at its rear edge. Element sizes above the flap width are refined across
+//!   the flaps.
 //!
 //! Column counts use a ceiling tolerant to round-off, so h_e = L/n gives exactly n columns.
 //! Triangles are counter-clockwise seen from +z and tagged with their [`Part`]. Their reference
@@ -40,7 +40,8 @@
 //! opposite side, into halves the samples weigh evenly).
 //!
 //! Rejected (as [`MeshError`], never a panic): element sizes that are not finite and positive or
-//! exceed the width (the flap width for a finger), meshes of more than 200 000 triangles, and
+//! exceed the length L (a size above a part's width is refined across the part, at least
+//! [`Grading::min_across`] elements), meshes of more than 200 000 triangles, and
 //! geometry with zero area (non-positive dimensions, flaps of zero length or width).
 use crate::design::{Design, FingerSpec, Magnetization, Outline, Part};
 use nalgebra::{Vector2, Vector3};
@@ -147,8 +148,9 @@ impl Grading {
 
 /// Meshes a validated design with target element size `h_e` [m] and the shell's grading.
 ///
-/// Errors if `element_size` is not finite and positive or exceeds the width (the flap width for
-/// a finger), if the mesh would have more than 200 000 triangles, or if the geometry has no area.
+/// Errors if `element_size` is not finite and positive or exceeds the length L (a size above a
+/// part's width is refined across it: [`Grading`]), if the mesh would have more than 200 000
+/// triangles, or if the geometry has no area.
 pub fn mesh_design(design: &Design, element_size: f64) -> Result<ShellMesh, MeshError> {
     mesh_graded(design, element_size, Grading::SHELL)
 }
@@ -171,7 +173,7 @@ pub fn mesh_graded(design: &Design, element_size: f64, g: Grading) -> Result<She
     let h = element_size;
     let flat = match (design.geometry.outline, &design.geometry.finger) {
         (Outline::Rectangle, _) => {
-            check_size(h, w, "at most the width W")?;
+            check_size(h, l, "at most the length L")?;
             let mut flat = Flat::default();
             let (hx, hy) = across(h, w, g);
             let (nx, ny) = (cells(l, hx), even(cells(w, hy).max(g.min_across)));
@@ -194,7 +196,7 @@ pub fn mesh_graded(design: &Design, element_size: f64, g: Grading) -> Result<She
             flat
         }
         (Outline::Ellipse, _) => {
-            check_size(h, w, "at most the width W")?;
+            check_size(h, l, "at most the length L")?;
             ellipse(l, w, h, g)?
         }
         (Outline::Finger, Some(spec)) => finger(l, w, spec, h, g)?,
@@ -505,7 +507,7 @@ fn finger(l: f64, w: f64, spec: &FingerSpec, h: f64, g: Grading) -> Result<Flat,
         });
     }
     let flap_w = spec.flap_width() * w;
-    check_size(h, w, "at most the width W")?;
+    check_size(h, l, "at most the length L")?;
     // The flaps set the grid: the base shares their y-lines.
     let (hx, hy) = across(h, flap_w, g);
     let x_joint = (1.0 - bl) * l;
@@ -1160,9 +1162,9 @@ mod tests {
     #[test]
     fn bad_element_sizes_and_geometry_are_errors() {
         let d = design("carangiform");
-        for h in [f64::NAN, f64::INFINITY, 0.0, -1e-4, 1.01 * d.width()] {
+        for h in [f64::NAN, f64::INFINITY, 0.0, -1e-4, 1.01 * d.length()] {
             let e = mesh_design(&d, h).unwrap_err();
-            assert!(matches!(e, MeshError::ElementSize { max, .. } if max == d.width()));
+            assert!(matches!(e, MeshError::ElementSize { max, .. } if max == d.length()));
             assert!(e.to_string().starts_with("element_size"), "{e}");
         }
         let e = mesh_design(&d, 1e-6).unwrap_err();
@@ -1179,10 +1181,29 @@ mod tests {
         assert!(e.to_string().contains("element_size"), "{e}");
         let e = mesh_design(&ellipse_design(5.0, 5.0), 1e-6).unwrap_err();
         assert!(matches!(e, MeshError::TooManyTriangles { .. }), "{e}");
-        assert!(matches!(
-            mesh_design(&ellipse_design(5.0, 1.0), 1.1e-3),
-            Err(MeshError::ElementSize { .. })
-        ));
+        // An element wider than the film is refined across it: on the rectangle four cells
+        // across (five rows of nodes), at most twice as long as wide; on the ellipse every edge
+        // within 1.5 × W/4, the target size (its refinement bounds the area and angles, not the
+        // edges).
+        let r = design("drag-induced");
+        let m = mesh_design(&r, 1.5 * r.width()).unwrap();
+        let mut rows: Vec<f64> = m.nodes.iter().map(|p| p.y).collect();
+        rows.sort_by(f64::total_cmp);
+        rows.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
+        assert_eq!(rows.len(), 5);
+        let e = ellipse_design(5.0, 1.0);
+        let m = mesh_design(&e, 1.1e-3).unwrap();
+        let longest = m
+            .triangles
+            .iter()
+            .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])))
+            .map(|(a, b)| (m.nodes[a] - m.nodes[b]).norm())
+            .fold(0.0, f64::max);
+        eprintln!(
+            "ellipse longest edge over W/4: {}",
+            longest / (0.25 * e.width())
+        );
+        assert!(longest <= 1.5 * 0.25 * e.width(), "{longest}");
 
         let f = design("finger-shaped");
         let spec = f.geometry.finger.unwrap();
