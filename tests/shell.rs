@@ -146,8 +146,14 @@ fn cantilever_plate_strip_converges_to_beam_theory() {
         let beam = p * l.powi(3) / (3.0 * ei);
         errors.push(delta / beam - 1.0);
     }
-    let orders: Vec<f64> = errors.windows(2).map(|e| (e[0] / e[1]).abs().log2()).collect();
-    assert!(errors[2].abs() < 0.03, "errors {errors:?}, orders {orders:?}");
+    let orders: Vec<f64> = errors
+        .windows(2)
+        .map(|e| (e[0] / e[1]).abs().log2())
+        .collect();
+    assert!(
+        errors[2].abs() < 0.03,
+        "errors {errors:?}, orders {orders:?}"
+    );
     assert!(
         orders.iter().all(|&o| o >= 0.8),
         "errors {errors:?}, orders {orders:?}"
@@ -256,7 +262,8 @@ fn magnetic_cantilever_matches_elastica_and_rod() {
                 shell.tip_z_over_l
             );
             if phi == 90.0 {
-                let [e1, e2] = [&fine, &finer].map(|m| m.deform(&d, &req).unwrap().tip_z_over_l / exact - 1.0);
+                let [e1, e2] =
+                    [&fine, &finer].map(|m| m.deform(&d, &req).unwrap().tip_z_over_l / exact - 1.0);
                 assert!(
                     e2.abs() * 2.8 < e1.abs(),
                     "q = {q}: errors {e1:.2e} (0.023 L), {e2:.2e} (0.0115 L)"

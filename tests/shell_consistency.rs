@@ -19,7 +19,10 @@ use nalgebra::Vector3;
 fn largest_residual(w_mm: f64, bending: Bending) -> f64 {
     let d = common::design(
         "tests/data/strip.toml",
-        &["material.poisson_ratio=0.0", &format!("geometry.width_mm={w_mm}")],
+        &[
+            "material.poisson_ratio=0.0",
+            &format!("geometry.width_mm={w_mm}"),
+        ],
     );
     let (mat, l, h) = (ShellMaterial::of(&d), d.length(), 0.25e-3);
     let r = 20.0 * l;
@@ -46,7 +49,10 @@ fn strip_on_a_cylinder_is_in_equilibrium() {
     for bending in [Bending::Fitted, Bending::ShapeOperator] {
         for w_mm in [0.5, 2.0] {
             let r = largest_residual(w_mm, bending);
-            assert!(r < 1e-2, "{bending:?}, W = {w_mm} mm: largest force {r:.3e} D κ");
+            assert!(
+                r < 1e-2,
+                "{bending:?}, W = {w_mm} mm: largest force {r:.3e} D κ"
+            );
         }
     }
 }

@@ -103,7 +103,7 @@ fn rigid_helicoid_couples_rotation_and_translation() {
 
 /// Swimming, where the film bends: the carangiform of designs/ (corn syrup, Mn 70, Fn 34.8, the
 /// main job's start) swims at the same blpc on the film surrogate and on the full model within
-/// 15 % over 3 cycles (seen: 0.0080 against 0.0085, −6 %; RFT gives 0.0136, +60 %), both steady.
+/// 15 % over 3 cycles (seen: 0.0080 against 0.0084, −5 %; RFT gives 0.0136, +62 %), both steady.
 #[test]
 fn film_surrogate_swims_the_carangiform_at_the_full_models_speed() {
     use magswim::sim::{RunOptions, SimStatus};

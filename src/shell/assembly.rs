@@ -282,13 +282,8 @@ impl ShellAssembly {
                     element::membrane(&tri.map(|i| mesh.nodes[i]), &tri.map(|i| x[i]), mat).energy;
                 let bending = match self.bending.patch_element() {
                     Some(element_fn) => {
-                        element_fn(
-                            &p.map(|i| mesh.nodes[i]),
-                            &p.map(|i| x[i]),
-                            *interior,
-                            mat,
-                        )
-                        .energy
+                        element_fn(&p.map(|i| mesh.nodes[i]), &p.map(|i| x[i]), *interior, mat)
+                            .energy
                     }
                     None => 0.0,
                 };

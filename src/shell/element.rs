@@ -351,7 +351,11 @@ pub fn shape_operator_bending(
     for i in 0..3 {
         let e = x0[(i + 2) % 3] - x0[(i + 1) % 3];
         t[i] = e.cross(&normal).normalize();
-        c[i] = if interior[i] { e.norm() / (2.0 * area) } else { 0.0 };
+        c[i] = if interior[i] {
+            e.norm() / (2.0 * area)
+        } else {
+            0.0
+        };
     }
     // U = ½ δθᵀ K δθ with K_ij = A D c_i c_j [(1 − ν)(t_i·t_j)² + ν].
     let (d, nu) = (mat.bending_stiffness(), mat.poisson_ratio);
@@ -457,7 +461,9 @@ pub fn fitted_bending(
     // Boundary edges: no bending moment normal to the edge, in place of a height.
     let mut c = m;
     for i in (0..3).filter(|&i| !interior[i]) {
-        let n = (x0[(i + 2) % 3] - x0[(i + 1) % 3]).cross(&r.normal).normalize();
+        let n = (x0[(i + 2) % 3] - x0[(i + 1) % 3])
+            .cross(&r.normal)
+            .normalize();
         for j in 0..3 {
             let (a, b) = pair(j);
             c[(i, j)] = 2.0 * ((1.0 - nu) * n.dot(&a) * n.dot(&b) + nu * a.dot(&b));
@@ -465,7 +471,9 @@ pub fn fitted_bending(
     }
     let q = c
         .try_inverse()
-        .map_or_else(nalgebra::Matrix3::zeros, |c_inv| c_inv.transpose() * gram * c_inv);
+        .map_or_else(nalgebra::Matrix3::zeros, |c_inv| {
+            c_inv.transpose() * gram * c_inv
+        });
     let k: [[f64; 3]; 3] = from_fn(|i| {
         from_fn(|j| {
             if interior[i] && interior[j] {
@@ -1171,7 +1179,10 @@ mod tests {
             let (tr, tr2) = (sxx + syy, sxx * sxx + syy * syy + 2.0 * sxy * sxy);
             let plate = area * 0.5 * d * eps * eps * ((1.0 - nu) * tr2 + nu * tr * tr);
             let u = fitted_bending(&x0, &x, all, &mat).energy;
-            assert!((u / plate - 1.0).abs() < 1e-6, "S = ({sxx}, {syy}, {sxy}): {u} vs {plate}");
+            assert!(
+                (u / plate - 1.0).abs() < 1e-6,
+                "S = ({sxx}, {syy}, {sxy}): {u} vs {plate}"
+            );
         }
     }
 }

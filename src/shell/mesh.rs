@@ -969,8 +969,14 @@ mod tests {
             };
             let l = d.length();
             let same = set(&|p| p);
-            assert!(set(&|p| Vector3::new(l - p.x, p.y, 0.0)) == same, "{name}: x mirror");
-            assert!(set(&|p| Vector3::new(p.x, -p.y, 0.0)) == same, "{name}: y mirror");
+            assert!(
+                set(&|p| Vector3::new(l - p.x, p.y, 0.0)) == same,
+                "{name}: x mirror"
+            );
+            assert!(
+                set(&|p| Vector3::new(p.x, -p.y, 0.0)) == same,
+                "{name}: y mirror"
+            );
         }
     }
 
