@@ -108,6 +108,34 @@ fn bad_overrides_fail_before_anything_runs() {
         &out,
         &["designs/missing.toml"],
     );
+    assert_bad(
+        &[
+            "optimize",
+            d,
+            "--fidelity",
+            "single",
+            "--cluster",
+            "slurm",
+            "--out",
+            o,
+        ],
+        &out,
+        &["--cluster", "--fidelity multi"],
+    );
+    assert_bad(
+        &[
+            "optimize",
+            d,
+            "--cluster",
+            "slurm",
+            "--slurm-cpus",
+            "0",
+            "--out",
+            o,
+        ],
+        &out,
+        &["--slurm-cpus"],
+    );
 }
 
 #[test]

@@ -75,6 +75,7 @@ fn models(full: Bowl) -> Models {
     Models {
         cheap: cheap(),
         full: Arc::new(full),
+        batch: None,
         final_check: None,
     }
 }

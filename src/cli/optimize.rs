@@ -5,10 +5,12 @@ use super::stability::{parse_angles, parse_axes};
 use super::{Model, count};
 use crate::design::Bound;
 use crate::error::InputError;
+use crate::optimize::confirm::evaluate_batch;
 use crate::optimize::job::run as run_job;
 use crate::optimize::problem::Goal;
 use crate::optimize::request::{
-    BUDGET, CYCLES, DEFAULT_DESIGN, FULL_BUDGET, Fidelity, Request, SEARCHES, STARTS, Space, TOP,
+    BUDGET, CYCLES, Cluster, DEFAULT_DESIGN, FULL_BUDGET, Fidelity, Request, SEARCHES, STARTS,
+    Space, TOP,
 };
 use anyhow::Result;
 use clap::Args;
@@ -117,9 +119,28 @@ pub struct OptimizeArgs {
     /// fastest steady points are checked against the same constraints until one passes.
     #[arg(long, value_name = "SWEEP_DIR")]
     pub baseline: Option<PathBuf>,
+    /// Where a multi-fidelity search's full-model runs go: this machine's threads (local), or
+    /// one Slurm job array per batch of runs (slurm: the search waits for each array; sbatch
+    /// takes partition, time limit and account from SBATCH_* variables).
+    #[arg(long, value_enum, default_value = "local")]
+    pub cluster: ClusterArg,
+    /// CPUs of each Slurm task (--cluster slurm).
+    #[arg(long, default_value_t = 2, allow_negative_numbers = true, value_parser = count(1, 1024))]
+    pub slurm_cpus: usize,
+    /// Run one Slurm array task of a --cluster slurm search's batch directory (set by the
+    /// search itself).
+    #[arg(long, hide = true, value_name = "DIR")]
+    pub evaluate_batch: Option<PathBuf>,
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+}
+
+/// Where a multi-fidelity search's full-model runs go.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum ClusterArg {
+    Local,
+    Slurm,
 }
 
 /// How the search uses the two models.
@@ -178,6 +199,14 @@ impl OptimizeArgs {
             ))
         };
         let multi = matches!(self.fidelity, FidelityArg::Multi);
+        if matches!(self.cluster, ClusterArg::Slurm) && !multi {
+            return Err(InputError::invalid(
+                "--cluster",
+                "slurm sends a multi-fidelity search's full-model runs to Slurm: allowed with \
+                 --fidelity multi (a single-model search runs here; sweeps have \
+                 scripts/slurm/sweep.sbatch)",
+            ));
+        }
         Ok(Request {
             fidelity: if multi {
                 Fidelity::Multi
@@ -228,12 +257,23 @@ impl OptimizeArgs {
             fn_: self.fn_,
             set: self.set.clone(),
             baseline: self.baseline.clone(),
+            cluster: match self.cluster {
+                ClusterArg::Local => Cluster::Local,
+                ClusterArg::Slurm => Cluster::Slurm {
+                    cpus: self.slurm_cpus,
+                },
+            },
+            evaluate_batch: self.evaluate_batch.clone(),
         })
     }
 }
 
 pub fn run(args: &OptimizeArgs) -> Result<()> {
-    let job = run_job(&args.request()?)?;
+    let request = args.request()?;
+    if let Some(dir) = &request.evaluate_batch {
+        return evaluate_batch(&request, dir);
+    }
+    let job = run_job(&request)?;
     if args.json {
         println!("{}", serde_json::to_string(&job.summary)?);
     } else {

@@ -5,13 +5,14 @@
 //! report, exports nothing and fails, its runs kept for `--resume`.
 use super::job::{Job, Opened, prepare_search};
 use super::multifidelity::{
-    BUDGET_SPENT, Ending, FullRecord, Models, MultiFidelity, Run, Settings,
+    BUDGET_SPENT, Ending, FullBatch, FullRecord, Models, MultiFidelity, Run, Settings,
 };
 use super::pareto::write as write_pareto;
 use super::problem::{Evaluator, Outcome, RunLog, Studies, SwimmerProblem};
 use super::report::{goal_name, search_space};
-use super::request::Request;
+use super::request::{Cluster, Request};
 use super::search;
+use super::slurm::{SlurmBatch, run_task};
 use super::solver::Objective;
 use crate::export::write_spec;
 use crate::io::atomic::write_atomic;
@@ -66,6 +67,13 @@ fn on_full_model(surrogate: &SwimmerProblem, check_cycles: Option<usize>) -> Swi
         p.bidirectional = None;
     }
     p
+}
+
+/// One Slurm array task of a `--cluster slurm` search: the point of batch directory `dir` that
+/// the task's index names, on the search's full-model problem ([`super::slurm`]).
+pub fn evaluate_batch(args: &Request, dir: &std::path::Path) -> Result<()> {
+    let (problem, _, _) = args.problem()?;
+    run_task(&on_full_model(&problem, None), dir)
 }
 
 fn interrupted(out: &std::path::Path, full_runs: usize) -> anyhow::Error {
@@ -164,6 +172,15 @@ pub fn run(args: &Request, opened: Opened) -> Result<Job> {
             Arc::new(Studies(on_full_model(&problem, Some(args.check_cycles))))
                 as Arc<dyn Evaluator>
         }),
+        batch: match args.cluster {
+            Cluster::Local => None,
+            Cluster::Slurm { cpus } => Some(Arc::new(SlurmBatch {
+                dir: out.join("slurm"),
+                args: std::env::args().skip(1).collect(),
+                cpus,
+                runs: full_runs.clone(),
+            }) as Arc<dyn FullBatch>),
+        },
     };
     let bar = ProgressBar::new(args.full_budget as u64).with_style(
         ProgressStyle::with_template(

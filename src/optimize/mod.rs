@@ -12,6 +12,7 @@ pub mod problem;
 pub mod qp;
 pub mod report;
 pub mod request;
+pub mod slurm;
 pub mod solver;
 
 use argmin::core::observers::{Observe, ObserverMode};

@@ -200,6 +200,12 @@ impl Evaluator for Corrected {
     }
 }
 
+/// Runs a batch of full-model points elsewhere (a Slurm job array, [`super::slurm`]). `batch`
+/// names it: the index of its first record, the same when a search is resumed.
+pub trait FullBatch: Send + Sync {
+    fn run(&self, batch: usize, xs: &[Vec<f64>]) -> Result<Vec<Outcome>>;
+}
+
 /// The models of a multi-fidelity search.
 pub struct Models {
     /// The surrogate: cheap, every margin.
@@ -209,6 +215,8 @@ pub struct Models {
     /// The expensive margins on the full model (stability, reversal), run once on the design
     /// about to be confirmed; its margins must all be ≥ 0.
     pub final_check: Option<Arc<dyn Evaluator>>,
+    /// Where the full model's batches run instead of on this machine's threads.
+    pub batch: Option<Arc<dyn FullBatch>>,
 }
 
 /// How a call to [`MultiFidelity::run`] returned.
@@ -320,9 +328,10 @@ impl MultiFidelity {
         self.incumbent.map(|k| &self.records[k])
     }
 
-    /// Runs the points `us` (unit box) on both models and records them: as many at a time as
-    /// there are threads, one run per thread, and the remainder one after another on all
-    /// threads (a lone proposal would otherwise leave every core but one idle).
+    /// Runs the points `us` (unit box) on both models and records them: the full model's as one
+    /// batch of `models.batch` if there is one, else as many at a time as there are threads,
+    /// one run per thread, and the remainder one after another on all threads (a lone proposal
+    /// would otherwise leave every core but one idle).
     fn run_points(
         &mut self,
         models: &Models,
@@ -336,15 +345,29 @@ impl MultiFidelity {
             on_full();
             Ok((full, models.cheap.evaluate(x)?))
         };
-        let threads = rayon::current_num_threads().max(1);
-        let (together, alone) = xs.split_at(xs.len() - xs.len() % threads);
-        let mut outcomes: Vec<(Outcome, Outcome)> = together
-            .par_iter()
-            .map(|x| both(x, Par::Seq))
-            .collect::<Result<_>>()?;
-        for x in alone {
-            outcomes.push(both(x, all_threads())?);
-        }
+        let outcomes: Vec<(Outcome, Outcome)> = match &models.batch {
+            Some(batch) => {
+                let full = batch.run(self.records.len(), &xs)?;
+                full.iter().for_each(|_| on_full());
+                let cheap = xs
+                    .par_iter()
+                    .map(|x| models.cheap.evaluate(x))
+                    .collect::<Result<Vec<_>>>()?;
+                full.into_iter().zip(cheap).collect()
+            }
+            None => {
+                let threads = rayon::current_num_threads().max(1);
+                let (together, alone) = xs.split_at(xs.len() - xs.len() % threads);
+                let mut outcomes: Vec<(Outcome, Outcome)> = together
+                    .par_iter()
+                    .map(|x| both(x, Par::Seq))
+                    .collect::<Result<_>>()?;
+                for x in alone {
+                    outcomes.push(both(x, all_threads())?);
+                }
+                outcomes
+            }
+        };
         let mut idx = vec![];
         for (((u, role, predicted), x), (full, cheap)) in us.into_iter().zip(xs).zip(outcomes) {
             idx.push(self.records.len());

@@ -106,6 +106,18 @@ pub struct Request {
     pub set: Vec<String>,
     /// A sweep directory to compare with.
     pub baseline: Option<PathBuf>,
+    /// Where a multi-fidelity search's full-model runs go.
+    pub cluster: Cluster,
+    /// Run one Slurm array task of this batch directory instead of the search.
+    pub evaluate_batch: Option<PathBuf>,
+}
+
+/// Where a multi-fidelity search's full-model runs go: this machine's threads, or Slurm job
+/// arrays of tasks with `cpus` CPUs each ([`super::slurm`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cluster {
+    Local,
+    Slurm { cpus: usize },
 }
 
 /// The default decision variables: L0/L ∈ [0.1, 1], L/W ∈ [1, 8], field ∈ [2 mT, coil max].
