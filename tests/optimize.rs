@@ -341,7 +341,8 @@ fn design_file_search_space_direction_variable_and_bidirectional_constraint() {
 /// The variables a lab has change the design as stated: the film's thickness h scales Mn by
 /// h⁻² (magnetic torque ∝ h, bending stiffness ∝ h³) and Fn by h⁻³ (drag unchanged, stiffness
 /// ∝ h³); the directed field's swing half-angle and the frequency are set as given, the latter
-/// scaling Fn linearly (drag ∝ ω). Exact to round-off.
+/// scaling Fn linearly (drag ∝ ω); a harmonic profile's turns and phase are set as given.
+/// Exact to round-off.
 #[test]
 fn lab_variables_change_the_design_as_stated() {
     use magswim::model::ModelKind;
@@ -375,6 +376,32 @@ fn lab_variables_change_the_design_as_stated() {
     let d = at("frequency_hz", 2.0 * d0.field.frequency_hz);
     assert!((d.nondim().fn_ / n0.fn_ - 2.0).abs() < 1e-12);
     assert_eq!(d.nondim().mn, n0.mn);
+    // A harmonic profile's turns and phase, on the anguilliform.
+    let eel = Setup::load(
+        &common::repo("designs/anguilliform.toml"),
+        &[],
+        &[ModelKind::Surrogate],
+    )
+    .unwrap();
+    let d = eel
+        .with(&[
+            (
+                Parameter::parse("magnetization.turns", "test").unwrap(),
+                1.5,
+            ),
+            (
+                Parameter::parse("magnetization.phase_deg", "test").unwrap(),
+                30.0,
+            ),
+        ])
+        .design()
+        .unwrap();
+    match &d.magnetization {
+        magswim::design::Magnetization::Harmonic(h) => {
+            assert_eq!((h.turns, h.phase_deg), (1.5, 30.0));
+        }
+        other => panic!("the anguilliform's profile is harmonic: {other:?}"),
+    }
 }
 
 /// A multi-fidelity search small enough for a test: one variable, the coarse full model of
