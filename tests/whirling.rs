@@ -112,9 +112,12 @@ fn surrogate_whirls_between_the_pivot_and_the_clamp() {
 /// (0.046 L), 2.6 and 4.0 (2.7 times the clamped threshold), with its deflection within 2 %
 /// of its first cycle's. Not explained by its drag: its spin drag about x is 3 % above the
 /// surrogate's (`magswim resistance --compare`), which would lower the threshold; nor by the
-/// plate stiffness E h³/(12(1 − ν²)), 32 % above E I at ν = 0.49. Open.
+/// plate stiffness E h³/(12(1 − ν²)), 32 % above E I at ν = 0.49; nor by the shell's twist
+/// (fixed since, and still no whirling). On the fixed shell it swims steadily instead, as a
+/// twisted ribbon: 0.134, 0.141 and 0.143 blpc at Fn 1.5, 2 and 2.5 (Mn 500, 12 cycles), its
+/// tail's deflection constant at 0.006–0.007 L. Open.
 #[test]
-#[ignore = "the full model does not whirl up to Fn 4, 2.7 times the clamped threshold (open)"]
+#[ignore = "the full model does not whirl up to Fn 4, 2.7 times the clamped threshold: it swims as a twisted ribbon (open)"]
 fn full_model_whirls_between_the_pivot_and_the_clamp() {
     let sets = [
         "element_size_over_l=0.07",
