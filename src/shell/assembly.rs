@@ -26,12 +26,14 @@ pub enum Bending {
     Fitted,
 }
 
+/// A bending element over a triangle's 6-node patch: reference and current nodes, which edges
+/// are interior, the material.
+type PatchElement =
+    fn(&[Vector3<f64>; 6], &[Vector3<f64>; 6], [bool; 3], &ShellMaterial) -> Local<6>;
+
 impl Bending {
     /// The per-triangle patch element of this formulation (none for hinges).
-    fn patch_element(
-        self,
-    ) -> Option<fn(&[Vector3<f64>; 6], &[Vector3<f64>; 6], [bool; 3], &ShellMaterial) -> Local<6>>
-    {
+    fn patch_element(self) -> Option<PatchElement> {
         match self {
             Bending::ShapeOperator => Some(element::shape_operator_bending),
             Bending::Fitted => Some(element::fitted_bending),
