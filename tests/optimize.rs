@@ -45,6 +45,33 @@ fn best(s: &TrustRegion) -> (Vec<f64>, f64) {
     (r.x.clone(), r.outcome.objective)
 }
 
+/// The best records a predicate keeps (the multi-fidelity job's starts when no screened point is
+/// feasible): with every record kept they come fastest first, at least as fast as the best
+/// feasible one; with feasibility as the predicate the best is `top_feasible`'s; a predicate
+/// that keeps nothing gives none.
+#[test]
+fn top_keeps_the_fastest_records_a_predicate_accepts() {
+    let starts = vec![vec![0.1, 0.1], vec![0.5, 0.9], vec![0.9, 0.2]];
+    let tr = TrustRegion::new(settings(60), &starts).unwrap();
+    let done = search(objective(), tr, None, None, false).unwrap().solver;
+    let any = done.top(3, 0.05, |_| true);
+    assert_eq!(any.len(), 3);
+    assert!(
+        any.windows(2)
+            .all(|w| w[0].outcome.objective >= w[1].outcome.objective)
+    );
+    let best_any = any[0].outcome.objective;
+    let best_feasible = done.top_feasible(1, 0.0)[0].outcome.objective;
+    assert!(best_any >= best_feasible);
+    assert!(
+        done.top(3, 0.0, |r| r.outcome.feasible)[0]
+            .outcome
+            .objective
+            == best_feasible
+    );
+    assert!(done.top(5, 0.0, |_| false).is_empty());
+}
+
 /// From a spread of starts the optimizer finds the constrained optimum within 1e-3 in x and
 /// 1e-4 in the objective.
 #[test]

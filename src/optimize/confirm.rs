@@ -18,6 +18,7 @@ use crate::export::write_spec;
 use crate::io::atomic::write_atomic;
 use crate::model::ModelKind;
 use crate::numerics::parallel::all_threads;
+use crate::sim::SimStatus;
 use crate::study::verify::{BOTH_MODELS, predict};
 use anyhow::{Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -134,12 +135,18 @@ pub fn run(args: &Request, opened: Opened) -> Result<Job> {
         })
         .transpose()?;
     let mut starts = vec![start];
-    starts.extend(
-        screened
-            .top_feasible(args.top, 0.05)
-            .iter()
-            .map(|r| r.x.clone()),
-    );
+    let mut picked = screened.top_feasible(args.top, 0.05);
+    if picked.is_empty() {
+        // No screened point meets the surrogate's expensive margins (stability, reversal),
+        // which the full model checks itself before confirming: start from the fastest steady
+        // points that meet the others, so the full model judges them rather than the surrogate.
+        let plain = on_full_model(&problem, None).constraint_names().len();
+        picked = screened.top(args.top, 0.05, |r| {
+            r.outcome.status == Some(SimStatus::Steady)
+                && r.outcome.constraints[..plain].iter().all(|&g| g >= 0.0)
+        });
+    }
+    starts.extend(picked.iter().map(|r| r.x.clone()));
 
     // Confirmation: the full model decides.
     let file = out.join(STATE);

@@ -220,11 +220,16 @@ impl TrustRegion {
     /// The feasible records by decreasing objective, keeping only points at least `spacing`
     /// apart in the unit box.
     pub fn top_feasible(&self, count: usize, spacing: f64) -> Vec<&Record> {
-        let mut feasible: Vec<&Record> =
-            self.records.iter().filter(|r| r.outcome.feasible).collect();
-        feasible.sort_by(|a, b| b.outcome.objective.total_cmp(&a.outcome.objective));
+        self.top(count, spacing, |r| r.outcome.feasible)
+    }
+
+    /// The best `count` records that `keep` accepts, fastest first, at least `spacing` apart
+    /// (∞-distance in the unit box).
+    pub fn top(&self, count: usize, spacing: f64, keep: impl Fn(&Record) -> bool) -> Vec<&Record> {
+        let mut kept: Vec<&Record> = self.records.iter().filter(|r| keep(r)).collect();
+        kept.sort_by(|a, b| b.outcome.objective.total_cmp(&a.outcome.objective));
         let mut out: Vec<&Record> = vec![];
-        for r in feasible {
+        for r in kept {
             if out.len() < count && out.iter().all(|o| distance(&o.u, &r.u) >= spacing) {
                 out.push(r);
             }
