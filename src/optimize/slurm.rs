@@ -52,10 +52,19 @@ impl FullBatch for SlurmBatch {
         let dir = self.dir.join(format!("batch-{batch}"));
         std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
         write_atomic(&dir.join("points.json"), &serde_json::to_vec(xs)?)?;
-        let pending: Vec<String> = (0..xs.len())
-            .filter(|&i| !outcome_file(&dir, i).exists())
-            .map(|i| i.to_string())
-            .collect();
+        // An outcome counts only for the point it was run at (a search resumed with other
+        // settings may put other points in the same batch).
+        let finished = |i: usize| {
+            std::fs::read(outcome_file(&dir, i))
+                .ok()
+                .and_then(|t| serde_json::from_slice::<TaskOutcome>(&t).ok())
+                .is_some_and(|t| t.x == xs[i])
+        };
+        let pending: Vec<usize> = (0..xs.len()).filter(|&i| !finished(i)).collect();
+        for &i in &pending {
+            let _ = std::fs::remove_file(outcome_file(&dir, i));
+        }
+        let pending: Vec<String> = pending.iter().map(|i| i.to_string()).collect();
         if !pending.is_empty() {
             let exe = std::env::current_exe().context("locating the magswim binary")?;
             let command: Vec<String> = [exe.to_string_lossy().into_owned()]
@@ -102,6 +111,12 @@ impl FullBatch for SlurmBatch {
                 })?;
                 let task: TaskOutcome = serde_json::from_slice(&text)
                     .with_context(|| format!("reading {}", file.display()))?;
+                if task.x != xs[i] {
+                    bail!(
+                        "{} is the outcome of another point than task {i}'s",
+                        file.display()
+                    );
+                }
                 if let Some(summary) = task.summary {
                     self.runs
                         .lock()
