@@ -47,24 +47,27 @@ fn outcome_file(dir: &Path, i: usize) -> PathBuf {
     dir.join(format!("outcome-{i}.json"))
 }
 
+/// Task `i`'s outcome in `dir`, if it is there, readable and of the point `x` (a search resumed
+/// with other settings may put other points in the same batch).
+fn read_outcome(dir: &Path, i: usize, x: &[f64]) -> Option<TaskOutcome> {
+    std::fs::read(outcome_file(dir, i))
+        .ok()
+        .and_then(|t| serde_json::from_slice::<TaskOutcome>(&t).ok())
+        .filter(|t| t.x == x)
+}
+
 impl FullBatch for SlurmBatch {
     fn run(&self, batch: usize, xs: &[Vec<f64>]) -> Result<Vec<Outcome>> {
         let dir = self.dir.join(format!("batch-{batch}"));
         std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
         write_atomic(&dir.join("points.json"), &serde_json::to_vec(xs)?)?;
-        // An outcome counts only for the point it was run at (a search resumed with other
-        // settings may put other points in the same batch).
-        let finished = |i: usize| {
-            std::fs::read(outcome_file(&dir, i))
-                .ok()
-                .and_then(|t| serde_json::from_slice::<TaskOutcome>(&t).ok())
-                .is_some_and(|t| t.x == xs[i])
-        };
-        let pending: Vec<usize> = (0..xs.len()).filter(|&i| !finished(i)).collect();
+        let mut done: Vec<Option<TaskOutcome>> = (0..xs.len())
+            .map(|i| read_outcome(&dir, i, &xs[i]))
+            .collect();
+        let pending: Vec<usize> = (0..xs.len()).filter(|&i| done[i].is_none()).collect();
         for &i in &pending {
             let _ = std::fs::remove_file(outcome_file(&dir, i));
         }
-        let pending: Vec<String> = pending.iter().map(|i| i.to_string()).collect();
         if !pending.is_empty() {
             let exe = std::env::current_exe().context("locating the magswim binary")?;
             let command: Vec<String> = [exe.to_string_lossy().into_owned()]
@@ -79,7 +82,14 @@ impl FullBatch for SlurmBatch {
             let run = Command::new("sbatch")
                 .arg("--wait")
                 .arg("--parsable")
-                .arg(format!("--array={}", pending.join(",")))
+                .arg(format!(
+                    "--array={}",
+                    pending
+                        .iter()
+                        .map(|i| i.to_string())
+                        .collect::<Vec<_>>()
+                        .join(",")
+                ))
                 .arg(format!("--cpus-per-task={}", self.cpus))
                 .arg(format!("--job-name=magswim-batch-{batch}"))
                 .arg(format!("--output={}/task-%a.out", dir.display()))
@@ -99,24 +109,19 @@ impl FullBatch for SlurmBatch {
                 );
             }
         }
-        (0..xs.len())
-            .map(|i| {
-                let file = outcome_file(&dir, i);
-                let text = std::fs::read(&file).with_context(|| {
+        for &i in &pending {
+            done[i] = read_outcome(&dir, i, &xs[i]);
+        }
+        done.into_iter()
+            .enumerate()
+            .map(|(i, task)| {
+                let task = task.with_context(|| {
                     format!(
-                        "task {i} of batch {batch} left no outcome ({}); see {}/task-{i}.out",
-                        file.display(),
+                        "task {i} of batch {batch} left no outcome of its point ({}); see {}/task-{i}.out",
+                        outcome_file(&dir, i).display(),
                         dir.display()
                     )
                 })?;
-                let task: TaskOutcome = serde_json::from_slice(&text)
-                    .with_context(|| format!("reading {}", file.display()))?;
-                if task.x != xs[i] {
-                    bail!(
-                        "{} is the outcome of another point than task {i}'s",
-                        file.display()
-                    );
-                }
                 if let Some(summary) = task.summary {
                     self.runs
                         .lock()

@@ -1035,24 +1035,10 @@ mod tests {
         assert!((u0 - u1).abs() < 1e-12 * vol * m.norm() * b.norm());
     }
 
-    /// The shape-operator element: exact derivatives, rigid invariance, and on a right-triangle
-    /// patch wrapped exactly onto a cylinder along a grid line it stores (D/2) κ² A per triangle.
-    #[test]
-    fn shape_operator_bending_derivatives_and_cylinder() {
-        let mat = ShellMaterial {
-            youngs_modulus: 2.0,
-            poisson_ratio: 0.3,
-            thickness: 0.1,
-        };
-        // Triangle (0,0),(1,0),(0,1) with its grid neighbours across each edge.
-        let x0 = [
-            Vector3::new(0.0, 0.0, 0.0),
-            Vector3::new(1.0, 0.0, 0.0),
-            Vector3::new(0.0, 1.0, 0.0),
-            Vector3::new(1.0, 1.0, 0.0),
-            Vector3::new(-1.0, 1.0, 0.0),
-            Vector3::new(1.0, -1.0, 0.0),
-        ];
+    /// Checks a 6-node patch element `f` at `x0` bent by a smooth field: its gradient and
+    /// Hessian against central differences (1e-7 and 1e-6 relative), and zero energy and force
+    /// under a rigid motion of the flat patch.
+    fn check_patch_element(x0: &[Vector3<f64>; 6], f: impl Fn(&[Vector3<f64>; 6]) -> Local<6>) {
         let bent = x0.map(|p| {
             p + Vector3::new(
                 0.1 * p.y,
@@ -1060,7 +1046,6 @@ mod tests {
                 0.2 * p.x * p.x - 0.1 * p.y * p.y + 0.05 * p.x * p.y,
             )
         });
-        let f = |x: &[Vector3<f64>; 6]| shape_operator_bending(&x0, x, [true, true, true], &mat);
         let l0 = f(&bent);
         let h = 1e-6;
         for i in 0..6 {
@@ -1084,7 +1069,6 @@ mod tests {
                 }
             }
         }
-        // Rigid motion of the flat patch: zero energy and force.
         let rot = nalgebra::Rotation3::from_axis_angle(
             &nalgebra::Unit::new_normalize(Vector3::new(1.0, 2.0, -0.5)),
             1.0,
@@ -1092,6 +1076,28 @@ mod tests {
         let moved = x0.map(|p| rot * p + Vector3::new(0.3, -0.2, 0.1));
         let r = f(&moved);
         assert!(r.energy.abs() < 1e-14 && r.grad.iter().all(|g| g.norm() < 1e-12));
+    }
+
+    /// The shape-operator element: exact derivatives, rigid invariance, and on a right-triangle
+    /// patch wrapped exactly onto a cylinder along a grid line it stores (D/2) κ² A per triangle.
+    #[test]
+    fn shape_operator_bending_derivatives_and_cylinder() {
+        let mat = ShellMaterial {
+            youngs_modulus: 2.0,
+            poisson_ratio: 0.3,
+            thickness: 0.1,
+        };
+        // Triangle (0,0),(1,0),(0,1) with its grid neighbours across each edge.
+        let x0 = [
+            Vector3::new(0.0, 0.0, 0.0),
+            Vector3::new(1.0, 0.0, 0.0),
+            Vector3::new(0.0, 1.0, 0.0),
+            Vector3::new(1.0, 1.0, 0.0),
+            Vector3::new(-1.0, 1.0, 0.0),
+            Vector3::new(1.0, -1.0, 0.0),
+        ];
+        let f = |x: &[Vector3<f64>; 6]| shape_operator_bending(&x0, x, [true, true, true], &mat);
+        check_patch_element(&x0, f);
         // Cylinder of curvature κ about y, nodes on it: S = κ x̂x̂, U = A (D/2) κ².
         let kappa = 0.05;
         let cyl = x0.map(|p| {
@@ -1127,47 +1133,10 @@ mod tests {
             Vector3::new(-0.8, 0.6, 0.0),
             Vector3::new(0.6, -0.9, 0.0),
         ];
-        let bent = x0.map(|p| {
-            p + Vector3::new(
-                0.1 * p.y,
-                -0.05 * p.x,
-                0.2 * p.x * p.x - 0.1 * p.y * p.y + 0.05 * p.x * p.y,
-            )
-        });
         for interior in [[true, true, true], [true, false, true]] {
-            let f = |x: &[Vector3<f64>; 6]| fitted_bending(&x0, x, interior, &mat);
-            let l0 = f(&bent);
-            let h = 1e-6;
-            for i in 0..6 {
-                for k in 0..3 {
-                    let (mut p, mut m) = (bent, bent);
-                    p[i][k] += h;
-                    m[i][k] -= h;
-                    let (lp, lm) = (f(&p), f(&m));
-                    let de = (lp.energy - lm.energy) / (2.0 * h);
-                    assert!(
-                        (de - l0.grad[i][k]).abs() < 1e-7 * (1.0 + de.abs()),
-                        "grad {i},{k}: {de} vs {}",
-                        l0.grad[i][k]
-                    );
-                    for j in 0..6 {
-                        let col = (lp.grad[j] - lm.grad[j]) / (2.0 * h);
-                        assert!(
-                            (col - l0.hess[j][i].column(k)).norm() < 1e-6 * (1.0 + col.norm()),
-                            "hess {j},{i} col {k}"
-                        );
-                    }
-                }
-            }
+            check_patch_element(&x0, |x| fitted_bending(&x0, x, interior, &mat));
         }
         let all = [true; 3];
-        let rot = nalgebra::Rotation3::from_axis_angle(
-            &nalgebra::Unit::new_normalize(Vector3::new(1.0, 2.0, -0.5)),
-            1.0,
-        );
-        let moved = x0.map(|p| rot * p + Vector3::new(0.3, -0.2, 0.1));
-        let r = fitted_bending(&x0, &moved, all, &mat);
-        assert!(r.energy.abs() < 1e-14 && r.grad.iter().all(|g| g.norm() < 1e-12));
         let area = Reference::new(&[x0[0], x0[1], x0[2]]).area;
         let (d, nu) = (mat.bending_stiffness(), mat.poisson_ratio);
         let eps = 1e-4;
