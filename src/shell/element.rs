@@ -1035,6 +1035,13 @@ mod tests {
         assert!((u0 - u1).abs() < 1e-12 * vol * m.norm() * b.norm());
     }
 
+    /// The material of the unit-size patch tests of the bending elements.
+    const PLATE: ShellMaterial = ShellMaterial {
+        youngs_modulus: 2.0,
+        poisson_ratio: 0.3,
+        thickness: 0.1,
+    };
+
     /// Checks a 6-node patch element `f` at `x0` bent by a smooth field: its gradient and
     /// Hessian against central differences (1e-7 and 1e-6 relative), and zero energy and force
     /// under a rigid motion of the flat patch.
@@ -1082,11 +1089,7 @@ mod tests {
     /// patch wrapped exactly onto a cylinder along a grid line it stores (D/2) κ² A per triangle.
     #[test]
     fn shape_operator_bending_derivatives_and_cylinder() {
-        let mat = ShellMaterial {
-            youngs_modulus: 2.0,
-            poisson_ratio: 0.3,
-            thickness: 0.1,
-        };
+        let mat = PLATE;
         // Triangle (0,0),(1,0),(0,1) with its grid neighbours across each edge.
         let x0 = [
             Vector3::new(0.0, 0.0, 0.0),
@@ -1120,11 +1123,7 @@ mod tests {
     /// and a pure twist) on an irregular patch, to O((κ h)²).
     #[test]
     fn fitted_bending_derivatives_and_uniform_curvatures() {
-        let mat = ShellMaterial {
-            youngs_modulus: 2.0,
-            poisson_ratio: 0.3,
-            thickness: 0.1,
-        };
+        let mat = PLATE;
         let x0 = [
             Vector3::new(0.0, 0.0, 0.0),
             Vector3::new(1.0, 0.1, 0.0),
