@@ -1,12 +1,16 @@
 //! Full-order swimming (shell + regularized Stokeslets): one field cycle of the carangiform and
 //! drag-induced swimmers at the paper's resolution (ds = 0.046 L = 0.23 mm, 100 steps a cycle),
-//! and the cost of a step against the number of mesh nodes.
+//! the cost of a step against the number of mesh nodes, and the two dense kernels of every step
+//! and refactorization on the carangiform's mesh: the film's collocation fill and its nodal
+//! mobility M G⁻¹.
 //!
-//! Run: `cargo bench --bench fsi` (about 5 minutes on 2 cores).
+//! Run: `cargo bench --bench fsi` (about 6 minutes on 2 cores).
 use criterion::{Criterion, criterion_group, criterion_main};
 use magswim::fsi::FullModel;
 use magswim::io::design_file::load_design;
 use magswim::sim::{RunOptions, Simulator};
+use magswim::stokes::Stokeslets;
+use magswim::stokes::film::FilmQuadrature;
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -53,12 +57,44 @@ fn step_scaling(c: &mut Criterion) {
             "steps_per_cycle=10".into(),
         ]);
         let nodes = m.mesh(&d).unwrap().nodes.len();
-        g.bench_function(format!("{nodes} nodes"), |b| {
+        g.bench_function(format!("ds {size} L ({nodes} nodes)"), |b| {
             b.iter(|| black_box(m.simulate(&d, &run).unwrap().steps))
         });
     }
     g.finish();
 }
 
-criterion_group!(benches, one_cycle, step_scaling);
+/// The collocation matrix of the carangiform's film at its reference shape, and the nodal
+/// mobility M G⁻¹ formed from it in single precision (what each refactorization multiplies).
+fn film_kernels(c: &mut Criterion) {
+    let d = load_design(&repo("designs/carangiform.toml"), &[]).unwrap();
+    let mesh = model(&[]).mesh(&d).unwrap();
+    let film = FilmQuadrature::new(&mesh.nodes, &mesh.triangles).unwrap();
+    let fluid = Stokeslets::free(1e-6 * film.mean_edge, d.viscosity());
+    let n = 3 * mesh.nodes.len();
+    let mut g = c.benchmark_group(format!("film_{}_nodes", mesh.nodes.len()));
+    g.sample_size(20);
+    let mut mt = faer::Mat::zeros(n, n);
+    g.bench_function("collocation fill", |b| {
+        b.iter(|| film.fill_collocation_transposed(&fluid, &mesh.nodes, &mut mt))
+    });
+    let single = mt.as_ref().map(|v| *v as f32);
+    let inverse = film.mass_inverse().unwrap();
+    let mut gather = faer::Mat::zeros(mesh.nodes.len(), n);
+    let mut nodal = faer::Mat::zeros(n, n);
+    g.bench_function("nodal mobility (f32)", |b| {
+        b.iter(|| {
+            film.nodal_mobility(
+                single.transpose(),
+                inverse.as_ref(),
+                &mut gather,
+                nodal.as_mut(),
+                fluid.par,
+            )
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, one_cycle, step_scaling, film_kernels);
 criterion_main!(benches);

@@ -3,7 +3,7 @@
 //! LU of J from an earlier configuration carried along by the body's rigid rotation since then.
 use crate::numerics::dense::{DenseLu, SingularPivot};
 use crate::numerics::so3::best_fit_rotation;
-use crate::shell::assembly::ShellAssembly;
+use crate::shell::assembly::{Columns, ShellAssembly};
 use crate::stokes::film::FilmQuadrature;
 use faer::dyn_stack::{MemStack, StackReq};
 use faer::linalg::matmul::matmul;
@@ -112,13 +112,13 @@ impl LinOp<f64> for Jacobian<'_> {
 /// Q J_ref⁻¹ Qᵀ stays a good approximate inverse through large rotations; deformation and the
 /// magnetic Hessian are what make it drift.
 pub struct Preconditioner {
-    /// J in double precision, as assembled before it is factored.
-    dense: Mat<f64>,
-    /// Its LU, in single precision: a preconditioner needs no more, and a solve then reads
-    /// half the bytes (the solves and the factoring are bound by memory traffic).
+    /// J formed in single precision, then its LU: a preconditioner needs no more, and a solve
+    /// then reads half the bytes (the forming, the factoring and the solves are bound by
+    /// memory traffic).
     lu: DenseLu<f32>,
-    /// The nodal mobility M G⁻¹ of a film, formed at each refactorization.
-    nodal: Option<Mat<f64>>,
+    /// For a film: G⁻¹ (formed at the first factorization), the nodal mobility M G⁻¹ (columns
+    /// grouped by component) and the scratch of its product.
+    film: Option<FilmWork>,
     /// α the factor was built with.
     pub alpha: f64,
     /// Configuration of the factor.
@@ -129,6 +129,13 @@ pub struct Preconditioner {
     pub ready: bool,
     /// How the factor is formed.
     par: Par,
+}
+
+/// What a film's factorization keeps between refactorizations.
+struct FilmWork {
+    inverse: Mat<f32>,
+    nodal: Mat<f32>,
+    gather: Mat<f32>,
 }
 
 impl std::fmt::Debug for Preconditioner {
@@ -145,9 +152,8 @@ impl Preconditioner {
     /// Workspace for N nodes, factored and applied with `par`; no factor yet.
     pub fn new(nodes: usize, par: Par) -> Self {
         Preconditioner {
-            dense: Mat::zeros(3 * nodes, 3 * nodes),
             lu: DenseLu::new(3 * nodes, par),
-            nodal: None,
+            film: None,
             alpha: 0.0,
             x_ref: vec![Vector3::zeros(); nodes],
             rotation: Matrix3::identity(),
@@ -156,35 +162,49 @@ impl Preconditioner {
         }
     }
 
-    /// Factors J = αI + M H at configuration `x`.
+    /// Factors J = αI + M H at configuration `x`, formed from the single-precision M.
     pub fn refactor(
         &mut self,
         jac: &Jacobian<'_>,
         x: &[Vector3<f64>],
     ) -> Result<(), SingularPivot> {
         self.ready = false;
+        let singular = SingularPivot {
+            index: 0,
+            pivot: f64::NAN,
+            largest: f64::NAN,
+        };
         match jac.film {
             Some(film) => {
-                let nodal = self
-                    .nodal
-                    .get_or_insert_with(|| Mat::zeros(jac.mobility.nrows(), jac.mobility.ncols()));
-                film.right_solve_mass(jac.mobility, nodal.as_mut(), self.par)
-                    .map_err(|_| SingularPivot {
-                        index: 0,
-                        pivot: f64::NAN,
-                        largest: f64::NAN,
-                    })?;
-                jac.asm
-                    .dense_times_hess(nodal.as_ref(), None, self.dense.as_mut());
+                if self.film.is_none() {
+                    let (rows, n) = (jac.single.nrows(), x.len());
+                    self.film = Some(FilmWork {
+                        inverse: film.mass_inverse().map_err(|_| singular)?,
+                        nodal: Mat::zeros(rows, rows),
+                        gather: Mat::zeros(n, rows),
+                    });
+                }
+                let work = self.film.as_mut().expect("film work just formed");
+                film.nodal_mobility(
+                    jac.single,
+                    work.inverse.as_ref(),
+                    &mut work.gather,
+                    work.nodal.as_mut(),
+                    self.par,
+                );
+                jac.asm.dense_times_hess(
+                    work.nodal.as_ref(),
+                    Columns::Grouped,
+                    self.lu.lu.as_mut(),
+                );
             }
             None => jac
                 .asm
-                .dense_times_hess(jac.mobility, None, self.dense.as_mut()),
+                .dense_times_hess(jac.single, Columns::Interleaved, self.lu.lu.as_mut()),
         }
-        for i in 0..self.dense.nrows() {
-            self.dense[(i, i)] += jac.alpha;
+        for i in 0..self.lu.lu.nrows() {
+            self.lu.lu[(i, i)] += jac.alpha as f32;
         }
-        to_single(self.dense.as_ref(), self.lu.lu.as_mut(), self.par);
         self.lu.factor()?;
         self.alpha = jac.alpha;
         self.x_ref.copy_from_slice(x);
@@ -350,7 +370,7 @@ mod tests {
             film: None,
         };
         let mut dense = Mat::zeros(n, n);
-        asm.dense_times_hess(m.as_ref(), None, dense.as_mut());
+        asm.dense_times_hess(m.as_ref(), Columns::Interleaved, dense.as_mut());
         for i in 0..n {
             dense[(i, i)] += alpha;
         }
@@ -399,5 +419,46 @@ mod tests {
         );
         let e = (&back - &q(&v)).norm_l2() / v.norm_l2();
         assert!(e < 1e-4, "rotation not followed: {e:e}");
+    }
+
+    /// For a film the preconditioner's J = αI + M G⁻¹ H is formed from G⁻¹ dense and M in
+    /// single precision; it still inverts the matrix-free Jacobian to single-precision
+    /// round-off times the condition of J (within 1e-3, seen 7.7e-5; a lumped G⁻¹ is off by
+    /// order one).
+    #[test]
+    fn film_preconditioner_inverts_the_film_jacobian() {
+        let (mesh, x, asm, _) = setup();
+        let film = FilmQuadrature::new(&mesh.nodes, &mesh.triangles).unwrap();
+        let fluid = Stokeslets::free(1e-6 * film.mean_edge, 1.0);
+        let n = 3 * x.len();
+        let mut mt = Mat::zeros(n, n);
+        film.fill_collocation_transposed(&fluid, &x, &mut mt);
+        let single = mt.as_ref().map(|v| *v as f32);
+        let jac = Jacobian {
+            alpha: 37.0,
+            mobility: mt.transpose(),
+            single: single.transpose(),
+            asm: &asm,
+            film: Some(&film),
+        };
+        let v = Mat::from_fn(n, 1, |i, _| ((i * 7919) % 13) as f64 - 6.0);
+        let mut pre = Preconditioner::new(x.len(), Par::Seq);
+        let mut mem = MemBuffer::new(
+            jac.apply_scratch(1, Par::Seq)
+                .or(pre.apply_scratch(1, Par::Seq)),
+        );
+        let mut jv = Mat::zeros(n, 1);
+        jac.apply(jv.as_mut(), v.as_ref(), Par::Seq, MemStack::new(&mut mem));
+        pre.refactor(&jac, &x).unwrap();
+        pre.track(&x);
+        let mut back = Mat::zeros(n, 1);
+        pre.apply(
+            back.as_mut(),
+            jv.as_ref(),
+            Par::Seq,
+            MemStack::new(&mut mem),
+        );
+        let e = (&back - &v).norm_l2() / v.norm_l2();
+        assert!(e < 1e-3, "P⁻¹ J v ≠ v: {e:e}");
     }
 }

@@ -1,5 +1,6 @@
 //! Sparse assembly of the shell's energy, gradient and Hessian over node blocks of three
 //! unknowns, and the linear solve with clamped nodes (faer sparse LU, pattern analysed once).
+use crate::numerics::dense::Real;
 use crate::numerics::local::Local;
 use crate::numerics::parallel::{Par, all_threads, kernel};
 use crate::numerics::sparse::{SolveError, SparseLu};
@@ -40,6 +41,15 @@ impl Bending {
             Bending::Hinge => None,
         }
     }
+}
+
+/// Where a dense matrix with 3N columns keeps column 3i + p (component p of node i).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Columns {
+    /// At 3i + p: x, y, z of each node together.
+    Interleaved,
+    /// At pN + i: all x columns, then all y, then all z.
+    Grouped,
 }
 
 /// Workspace for one mesh: gradient, Hessian blocks, and the factorization pattern.
@@ -311,16 +321,20 @@ impl ShellAssembly {
         }
     }
 
-    /// out = A D H for a dense 3N-column matrix A (column-major) and D = diag(`scale`) per node
-    /// (the identity when `None`), one block column per task ([`ShellAssembly::par`]).
-    pub fn dense_times_hess(
-        &self,
-        a: MatRef<'_, f64>,
-        scale: Option<&[f64]>,
-        out: MatMut<'_, f64>,
-    ) {
-        let fill = |(mut block, column): (MatMut<'_, f64>, &Vec<(usize, usize)>)| {
-            block.fill(0.0);
+    /// out = A H for a dense 3N-column matrix A (column-major; column 3i + p of A, the
+    /// component p of node i, stored where `layout` puts it), one block column per task
+    /// ([`ShellAssembly::par`]); in the precision of A.
+    pub fn dense_times_hess<T: Real>(&self, a: MatRef<'_, T>, layout: Columns, out: MatMut<'_, T>) {
+        let n = self.columns.len();
+        let src = |i: usize, p: usize| {
+            let c = match layout {
+                Columns::Interleaved => 3 * i + p,
+                Columns::Grouped => p * n + i,
+            };
+            a.col(c).try_as_col_major().expect("column").as_slice()
+        };
+        let fill = |(mut block, column): (MatMut<'_, T>, &Vec<(usize, usize)>)| {
+            block.fill(T::of(0.0));
             for &(slot, i) in column {
                 let h = &self.hess[slot];
                 for q in 0..3 {
@@ -331,11 +345,10 @@ impl ShellAssembly {
                         .expect("column");
                     let dst = dst.as_slice_mut();
                     for p in 0..3 {
-                        let c = h[(p, q)] * scale.map_or(1.0, |d| d[i]);
-                        if c != 0.0 {
-                            let src = a.col(3 * i + p).try_as_col_major().expect("column");
-                            for (d, s) in dst.iter_mut().zip(src.as_slice()) {
-                                *d += c * s;
+                        if h[(p, q)] != 0.0 {
+                            let c = T::of(h[(p, q)]);
+                            for (d, s) in dst.iter_mut().zip(src(i, p)) {
+                                *d += c * *s;
                             }
                         }
                     }
@@ -358,9 +371,9 @@ impl ShellAssembly {
         for &(i, j, ref h) in &self.extra {
             for q in 0..3 {
                 for p in 0..3 {
-                    let c = h[(p, q)] * scale.map_or(1.0, |d| d[i]);
-                    for r in 0..a.nrows() {
-                        out[(r, 3 * j + q)] += c * a[(r, 3 * i + p)];
+                    let c = T::of(h[(p, q)]);
+                    for (r, s) in src(i, p).iter().enumerate() {
+                        out[(r, 3 * j + q)] += c * *s;
                     }
                 }
             }

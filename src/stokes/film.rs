@@ -40,9 +40,10 @@ use super::Stokeslets;
 use crate::numerics::parallel::{self, Par};
 use crate::numerics::quadrature::gauss_legendre;
 use crate::numerics::sparse::{SolveError, SparseFactor, SparseLu};
+use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::Solve;
 use faer::reborrow::ReborrowMut;
-use faer::{Mat, MatMut};
+use faer::{Accum, Mat, MatMut};
 use nalgebra::{Matrix3, Matrix6, Vector3};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -82,6 +83,28 @@ struct Configuration {
     moment_points: Vec<[(Vector3<f64>, f64); 3]>,
     far_points: Vec<Vector3<f64>>,
     far_weights: Vec<f64>,
+}
+
+/// The work space of one row of the collocation matrix.
+struct RowScratch {
+    /// The row: one 3×3 block per node.
+    row: Vec<Matrix3<f64>>,
+    /// How each triangle is integrated for the row's target.
+    zone: Vec<Zone>,
+    /// Whether a node has a far triangle, and the weight its far point carries.
+    far: Vec<bool>,
+    weight: Vec<f64>,
+}
+
+impl RowScratch {
+    fn new(nodes: usize, triangles: usize) -> Self {
+        RowScratch {
+            row: vec![Matrix3::zeros(); nodes],
+            zone: vec![Zone::Far; triangles],
+            far: vec![false; nodes],
+            weight: vec![0.0; nodes],
+        }
+    }
 }
 
 /// A quadrature point: barycentric coordinates and weight per unit reference area, s included.
@@ -356,20 +379,23 @@ impl FilmQuadrature {
     }
 
     /// The row block of target node `i` of the collocation matrix at configuration `x` (with
-    /// its shared parts `c`): for each node k, the 3×3 block of M_ik, into `row`. `zone` (one
-    /// entry per triangle) and `far` (one per node) are scratch. Triangles within [`CLOSE`] mean edge lengths are
-    /// integrated in full, those within the reach through their three moment points, the rest
-    /// through each node's far point.
+    /// its shared parts `c`): for each node k, the 3×3 block of M_ik, into `s.row`. Triangles
+    /// within [`CLOSE`] mean edge lengths are integrated in full, those within the reach
+    /// through their three moment points, the rest through each node's far point.
     fn collocation_row(
         &self,
         kernel: &Stokeslets,
         x: &[Vector3<f64>],
         c: &Configuration,
         i: usize,
-        row: &mut [Matrix3<f64>],
-        zone: &mut [Zone],
-        far: &mut [bool],
+        s: &mut RowScratch,
     ) {
+        let RowScratch {
+            row,
+            zone,
+            far,
+            weight,
+        } = s;
         let xi = x[i];
         let (close2, reach2) = ((CLOSE * self.mean_edge).powi(2), self.reach * self.reach);
         for (z, centroid) in zone.iter_mut().zip(&c.centroids) {
@@ -392,26 +418,30 @@ impl FilmQuadrature {
                 }
             }
         }
+        // A far node's point carries the weight of its far triangles only.
+        for (k, w) in weight.iter_mut().enumerate() {
+            *w = if far[k] { c.far_weights[k] } else { 0.0 };
+        }
+        for (t, tri) in self.triangles.iter().enumerate() {
+            if zone[t] != Zone::Far {
+                for k in 0..3 {
+                    weight[tri[k]] -= c.moment_points[t][k].1;
+                }
+            }
+        }
         for (k, r) in row.iter_mut().enumerate() {
-            *r = if far[k] {
-                kernel.block(&xi, &c.far_points[k]) * c.far_weights[k]
-            } else {
-                Matrix3::zeros()
-            };
+            *r = Matrix3::zeros();
+            if far[k] {
+                kernel.add_block(r, &xi, &c.far_points[k], weight[k]);
+            }
         }
         for (t, tri) in self.triangles.iter().enumerate() {
             if zone[t] == Zone::Far {
                 continue;
             }
-            for k in 0..3 {
-                if far[tri[k]] {
-                    row[tri[k]] -=
-                        kernel.block(&xi, &c.far_points[tri[k]]) * c.moment_points[t][k].1;
-                }
-            }
             if zone[t] == Zone::Mid {
                 for (k, (y, w)) in c.moment_points[t].iter().enumerate() {
-                    row[tri[k]] += kernel.block(&xi, y) * *w;
+                    kernel.add_block(&mut row[tri[k]], &xi, y, *w);
                 }
                 continue;
             }
@@ -422,9 +452,10 @@ impl FilmQuadrature {
             let scale = c.areas[t];
             let mut exact = [Matrix3::zeros(); 3];
             for q in rule {
-                let g = kernel.block(&xi, &point(x, tri, &q.bary)) * (q.w * scale);
+                let g = kernel.block(&xi, &point(x, tri, &q.bary));
+                let w = q.w * scale;
                 for (e, b) in exact.iter_mut().zip(q.bary) {
-                    *e += g * b;
+                    *e += g * (b * w);
                 }
             }
             for (k, e) in exact.iter().enumerate() {
@@ -448,11 +479,9 @@ impl FilmQuadrature {
             *mt = Mat::zeros(3 * n, 3 * n);
         }
         let c = self.configuration(x);
-        let fill = |i: usize, mut cols: MatMut<'_, f64>| {
-            let mut row = vec![Matrix3::zeros(); n];
-            let mut zone = vec![Zone::Far; self.triangles.len()];
-            let mut far = vec![false; n];
-            self.collocation_row(fluid, x, &c, i, &mut row, &mut zone, &mut far);
+        let scratch = || RowScratch::new(n, self.triangles.len());
+        let fill = |s: &mut RowScratch, i: usize, mut cols: MatMut<'_, f64>| {
+            self.collocation_row(fluid, x, &c, i, s);
             for p in 0..3 {
                 let col = cols
                     .rb_mut()
@@ -460,57 +489,78 @@ impl FilmQuadrature {
                     .try_as_col_major_mut()
                     .expect("contiguous column")
                     .as_slice_mut();
-                for (dst, b) in col.chunks_exact_mut(3).zip(&row) {
+                for (dst, b) in col.chunks_exact_mut(3).zip(&s.row) {
                     dst.copy_from_slice(&[b[(p, 0)], b[(p, 1)], b[(p, 2)]]);
                 }
             }
         };
         match parallel::kernel(fluid.par) {
             Par::Seq => {
+                let mut s = scratch();
                 for i in 0..n {
-                    fill(i, mt.as_mut().subcols_mut(3 * i, 3));
+                    fill(&mut s, i, mt.as_mut().subcols_mut(3 * i, 3));
                 }
             }
             _ => mt
                 .par_col_chunks_mut(3)
                 .enumerate()
-                .for_each(|(i, cols)| fill(i, cols)),
+                .for_each_init(scratch, |s, (i, cols)| fill(s, i, cols)),
         }
     }
 
-    /// out = M G⁻¹ for the dense 3N × 3N `m` (column blocks of 3 per node, as the collocation
-    /// matrix): the nodal mobility. The 9N solves with G run in parallel with `par`.
-    pub fn right_solve_mass(
+    /// G⁻¹, the inverse of the weighted mass matrix (one component, N × N), dense in single
+    /// precision: what [`FilmQuadrature::nodal_mobility`] multiplies by.
+    pub fn mass_inverse(&self) -> Result<Mat<f32>, SolveError> {
+        let n = self.node_weight.len();
+        let mut id = vec![0.0; n * n];
+        for j in 0..n {
+            id[j * n + j] = 1.0;
+        }
+        self.mass.solve(&mut id, n)?;
+        Ok(Mat::from_fn(n, n, |i, j| id[j * n + i] as f32))
+    }
+
+    /// The nodal mobility M G⁻¹ in single precision, from M (`m`, 3N × 3N, x y z per node)
+    /// stored transposed (as [`FilmQuadrature::fill_collocation_transposed`] writes it), and G⁻¹
+    /// (`inverse`, [`FilmQuadrature::mass_inverse`]), with its columns grouped by
+    /// component: column qN + j of `out` is column 3j + q of M G⁻¹. `gather` (N × 3N) is
+    /// scratch. Three products with G⁻¹ ⊗ I, each an N × N by N × 3N product run with `par`.
+    pub fn nodal_mobility(
         &self,
-        m: faer::MatRef<'_, f64>,
-        mut out: MatMut<'_, f64>,
+        m: faer::MatRef<'_, f32>,
+        inverse: faer::MatRef<'_, f32>,
+        gather: &mut Mat<f32>,
+        mut out: MatMut<'_, f32>,
         par: Par,
-    ) -> Result<(), SolveError> {
-        let (rows, n) = (m.nrows(), m.ncols() / 3);
-        // Column (q, r) of Y holds row r of M's component-q columns; G symmetric: (M G⁻¹)ᵀ =
-        // G⁻¹ Mᵀ.
-        let mut y = vec![0.0; n * 3 * rows];
-        for (c, col) in y.chunks_exact_mut(n).enumerate() {
-            let (q, r) = (c / rows, c % rows);
-            for (k, v) in col.iter_mut().enumerate() {
-                *v = m[(r, 3 * k + q)];
+    ) {
+        let n = inverse.nrows();
+        // (M G⁻¹)[r, 3j + q] = Σₖ M[r, 3k + q] G⁻¹[k, j], and G⁻¹ is symmetric: the component-q
+        // block is Tᵀ G⁻¹ with T[k, r] = M[r, 3k + q].
+        for q in 0..3 {
+            for r in 0..m.nrows() {
+                let row = m
+                    .row(r)
+                    .transpose()
+                    .try_as_col_major()
+                    .expect("M stored transposed");
+                let dst = gather.col_mut(r).try_as_col_major_mut().expect("column");
+                for (d, v) in dst
+                    .as_slice_mut()
+                    .iter_mut()
+                    .zip(row.as_slice().iter().skip(q).step_by(3))
+                {
+                    *d = *v;
+                }
             }
+            matmul(
+                out.rb_mut().subcols_mut(q * n, n),
+                Accum::Replace,
+                gather.transpose(),
+                inverse,
+                1.0,
+                parallel::kernel(par),
+            );
         }
-        match parallel::kernel(par) {
-            Par::Seq => self.mass.solve(&mut y, 3 * rows)?,
-            _ => {
-                let per = (3 * rows).div_ceil(rayon::current_num_threads().max(1));
-                y.par_chunks_mut(n * per.max(1))
-                    .try_for_each(|chunk| self.mass.solve(chunk, chunk.len() / n))?
-            }
-        }
-        for (c, col) in y.chunks_exact(n).enumerate() {
-            let (q, r) = (c / rows, c % rows);
-            for (j, v) in col.iter().enumerate() {
-                out[(r, 3 * j + q)] = *v;
-            }
-        }
-        Ok(())
     }
 
     /// The nodal forces F = G(x) C of the density coefficients in each column of `c` (3N rows,
@@ -568,12 +618,10 @@ impl FilmQuadrature {
         let n = x.len();
         let c = self.configuration(x);
         let mut colloc = Mat::<f64>::zeros(3 * n, 3 * n);
-        let mut row = vec![Matrix3::zeros(); n];
-        let mut zone = vec![Zone::Far; self.triangles.len()];
-        let mut far = vec![false; n];
+        let mut s = RowScratch::new(n, self.triangles.len());
         for i in 0..n {
-            self.collocation_row(fluid, x, &c, i, &mut row, &mut zone, &mut far);
-            for (k, b) in row.iter().enumerate() {
+            self.collocation_row(fluid, x, &c, i, &mut s);
+            for (k, b) in s.row.iter().enumerate() {
                 for p in 0..3 {
                     for q in 0..3 {
                         colloc[(3 * i + p, 3 * k + q)] = b[(p, q)];

@@ -78,6 +78,31 @@ impl Stokeslets {
         g * (1.0 / (8.0 * PI * self.mu))
     }
 
+    /// acc += w G for the block G of [`Stokeslets::block`], without forming G (its symmetric
+    /// part once, and the scale once).
+    #[inline]
+    pub fn add_block(&self, acc: &mut Matrix3<f64>, x: &Vector3<f64>, y: &Vector3<f64>, w: f64) {
+        if self.wall_z.is_some() {
+            *acc += self.block(x, y) * w;
+            return;
+        }
+        let r = x - y;
+        let (a, b) = kernel(&r, self.eps * self.eps);
+        let s = w / (8.0 * PI * self.mu);
+        let (a, b) = (a * s, b * s);
+        let (bx, by, bz) = (b * r.x, b * r.y, b * r.z);
+        let (xy, xz, yz) = (bx * r.y, bx * r.z, by * r.z);
+        acc.m11 += a + bx * r.x;
+        acc.m22 += a + by * r.y;
+        acc.m33 += a + bz * r.z;
+        acc.m12 += xy;
+        acc.m21 += xy;
+        acc.m13 += xz;
+        acc.m31 += xz;
+        acc.m23 += yz;
+        acc.m32 += yz;
+    }
+
     /// Dense mobility matrix M (3N×3N, in m s⁻¹ N⁻¹) with u_i = Σ_j M_ij f_j for the N points
     /// `x` [m], written into `m` (resized if needed; no allocation when it already fits). Point i
     /// owns rows and columns 3i..3i+3 (x, y, z). M is symmetric, and positive definite for
