@@ -95,9 +95,21 @@ pub fn trust_step(
     let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings)
         .map_err(|e| anyhow::anyhow!("clarabel setup: {e}"))?;
     solver.solve();
-    match solver.solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
-        s => bail!("trust-region subproblem not solved: clarabel status {s:?}"),
+    // The step only proposes: the trust region's ratio test accepts it or shrinks the region.
+    // So an iterate that stalled short of the tolerances (InsufficientProgress, an iteration
+    // or time limit) still serves, if it is finite; the elastic slacks make the problem
+    // feasible, so an infeasibility certificate or a non-finite iterate is a real failure.
+    let status = solver.solution.status;
+    let usable = matches!(
+        status,
+        SolverStatus::Solved
+            | SolverStatus::AlmostSolved
+            | SolverStatus::InsufficientProgress
+            | SolverStatus::MaxIterations
+            | SolverStatus::MaxTime
+    ) && solver.solution.x.iter().all(|v| v.is_finite());
+    if !usable {
+        bail!("trust-region subproblem not solved: clarabel status {status:?}");
     }
     Ok(solver.solution.x[..n]
         .iter()
