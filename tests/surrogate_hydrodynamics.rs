@@ -47,6 +47,37 @@ fn rigid_resistance_of_the_five_outlines() {
     }
 }
 
+/// The slender limit of the hydrodynamics: the carangiform's outline stretched at fixed area to
+/// L/W = 10, 20 and 40. Every diagonal resistance of the surrogate's carried mesh is within 5 %
+/// of the full model's (seen: at most 4.6 % at L/W 10, 1.5 % at 40), and the largest deviation
+/// at L/W 40 is below that at 10: the two discretizations of the same Stokes problem meet as the
+/// film becomes a ribbon (RFT at L/W 40: 0.65 and 0.70 of the full model for rotation about y
+/// and z, `magswim resistance designs/carangiform.toml --aspect-ratio 40 --compare`).
+#[test]
+fn rigid_resistance_meets_in_the_slender_limit() {
+    let rod = surrogate(&["hydrodynamics=film"]);
+    let full = FullModel::load(Some(&repo("designs/x.toml")), &[]).expect("full settings");
+    let worst: Vec<f64> = [10.0, 20.0, 40.0]
+        .iter()
+        .map(|&ar| {
+            let mut d = design("designs/carangiform.toml", &[]);
+            d.set_aspect_ratio(ar).unwrap();
+            let (s, f) = (
+                rod.resistance(&d).expect("surrogate"),
+                full.resistance(&d).expect("full"),
+            );
+            (0..6)
+                .map(|k| (s[(k, k)] / f[(k, k)] - 1.0).abs())
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    assert!(
+        worst.iter().all(|w| *w < 0.05),
+        "largest deviations {worst:?}"
+    );
+    assert!(worst[2] < worst[0], "no closer at L/W 40: {worst:?}");
+}
+
 /// The rigid resistance of a ribbon twisted uniformly by `turns` turns about x (a helicoid),
 /// on the surrogate's carried mesh and on the full model's mesh carrying the same twist.
 fn helicoid(path: &str, turns: f64) -> (Matrix6<f64>, Matrix6<f64>) {
