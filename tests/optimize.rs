@@ -159,6 +159,19 @@ fn magswim(args: &[&str]) -> std::process::Output {
         .expect("magswim runs")
 }
 
+/// The carangiform's design file without its `[optimize]` table (so that `--vary` gives the
+/// whole search space), written into `dir`; its path.
+fn carangiform_without_search_space(dir: &std::path::Path, extra: &str) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(common::repo("designs/carangiform.toml")).unwrap();
+    let path = dir.join("design.toml");
+    std::fs::write(
+        &path,
+        text.split("\n[optimize]").next().unwrap().to_string() + extra,
+    )
+    .unwrap();
+    path
+}
+
 fn summary(dir: &std::path::Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap()
 }
@@ -305,12 +318,10 @@ fn optimize_rejects_bad_requests() {
 #[test]
 fn design_file_search_space_direction_variable_and_bidirectional_constraint() {
     let dir = tempfile::tempdir().unwrap();
-    let mut text = std::fs::read_to_string(common::repo("designs/carangiform.toml")).unwrap();
-    text.push_str(
+    let design = carangiform_without_search_space(
+        dir.path(),
         "\n[optimize]\ncoil_max_mt = 25.0\n[[optimize.vary]]\nname = \"l0_over_l\"\nlower = 0.5\nupper = 0.7\n",
     );
-    let design = dir.path().join("design.toml");
-    std::fs::write(&design, text).unwrap();
     let out = dir.path().join("out");
     let o = magswim(&[
         "optimize",
@@ -431,8 +442,9 @@ fn lab_variables_change_the_design_as_stated() {
     }
 }
 
-/// A multi-fidelity search small enough for a test: one variable, the coarse full model of
-/// elements 0.12 L and 40 steps a cycle, 2 cycles, no tilt check (a few seconds a run).
+/// A multi-fidelity search small enough for a test: one variable (on a design file without
+/// its own search space), the coarse full model of elements 0.12 L and 40 steps a cycle, 2
+/// cycles, no tilt check (a few seconds a run). The design's path follows.
 const MULTI: [&str; 19] = [
     "optimize",
     "--vary",
@@ -463,9 +475,11 @@ const MULTI: [&str; 19] = [
 #[test]
 fn multi_fidelity_job_exports_only_a_confirmed_design() {
     let dir = tempfile::tempdir().unwrap();
+    let design = carangiform_without_search_space(dir.path(), "");
+    let design = design.to_str().unwrap();
     let out = dir.path().join("confirmed");
     let mut args = MULTI.to_vec();
-    args.extend(["--out", out.to_str().unwrap()]);
+    args.extend([design, "--out", out.to_str().unwrap()]);
     let o = magswim(&args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let s = summary(&out);
@@ -488,6 +502,7 @@ fn multi_fidelity_job_exports_only_a_confirmed_design() {
     let mut args = MULTI.to_vec();
     args[18] = "6";
     args.extend([
+        design,
         "--confirm-tolerance",
         "0.001",
         "--out",

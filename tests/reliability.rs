@@ -110,7 +110,7 @@ fn unphysical_numbers_are_refused() {
             vec!["geometry.thickness_mm", "[0.0001, "],
         ),
         (
-            Box::new(|t| t + "\n[optimize]\ncoil_max_mt = nan\n"),
+            Box::new(|t| t.replace("coil_max_mt = 20.0", "coil_max_mt = nan")),
             vec!["optimize.coil_max_mt", "(0, 10000]"],
         ),
         (

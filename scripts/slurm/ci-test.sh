@@ -27,9 +27,11 @@ else
 fi
 
 # The multi-fidelity search: a coarse full model and a small budget (it ends unconfirmed,
-# exit 1, after 6 full-model runs in 3 batches).
+# exit 1, after 6 full-model runs in 3 batches), over the default three variables (the
+# carangiform without its design file's [optimize] table).
+sed '/^\[optimize\]/,$d' "$repo/designs/carangiform.toml" > "$work/carangiform.toml"
 search() {
-  "$bin" optimize "$repo/designs/carangiform.toml" --budget 10 --starts 2 --searches 1 \
+  "$bin" optimize "$work/carangiform.toml" --budget 10 --starts 2 --searches 1 \
     --full-budget 8 --cycles 2 --stability-axes none --set full.element_size_over_l=0.15 \
     --set full.steps_per_cycle=40 "$@" >/dev/null 2>&1 || true
 }
