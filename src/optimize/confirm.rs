@@ -9,7 +9,7 @@ use super::multifidelity::{
 };
 use super::pareto::write as write_pareto;
 use super::problem::{Evaluator, Outcome, RunLog, Studies, SwimmerProblem};
-use super::report::{goal_name, search_space};
+use super::report::{goal_name, objective_label, search_space};
 use super::request::{Cluster, Request};
 use super::search;
 use super::slurm::{SlurmBatch, run_task};
@@ -196,7 +196,8 @@ pub fn run(args: &Request, opened: Opened) -> Result<Job> {
         .expect("valid template"),
     );
     bar.set_position(mf.full_evaluations() as u64);
-    bar.set_message(state_message(&mf, screened.records.len()));
+    let objective = objective_label(&problem);
+    bar.set_message(state_message(&mf, screened.records.len(), objective));
     let counter = bar.clone();
     let screen_evaluations = screened.records.len();
     let ran = mf.run(
@@ -204,7 +205,7 @@ pub fn run(args: &Request, opened: Opened) -> Result<Job> {
         Some(&file),
         &INTERRUPT,
         &move || counter.inc(1),
-        &|s| bar.set_message(state_message(s, screen_evaluations)),
+        &|s| bar.set_message(state_message(s, screen_evaluations, objective)),
     )?;
     bar.finish_and_clear();
     if ran == Run::Interrupted {
@@ -297,12 +298,12 @@ pub fn run(args: &Request, opened: Opened) -> Result<Job> {
 }
 
 /// The progress bar's message: round, incumbent on both models, confirmation state.
-fn state_message(s: &MultiFidelity, screen: usize) -> String {
+fn state_message(s: &MultiFidelity, screen: usize, label: &str) -> String {
     let Some(b) = s.best() else {
         return format!("{screen} surrogate evaluations · running the starts");
     };
     format!(
-        "round {} · {} surrogate evaluations · incumbent full blpc {:.4} ({:?}), predicted {} · {}",
+        "round {} · {} surrogate evaluations · incumbent full {label} {:.4} ({:?}), predicted {} · {}",
         s.rounds.len() + 1,
         screen + s.cheap_evaluations,
         b.full.objective,
@@ -394,10 +395,11 @@ fn report(
         mf.cheap_evaluations,
     )?;
     let b = mf.best().expect("an ended search has an incumbent");
+    let label = objective_label(problem);
     match &mf.end {
         Some(Ending::Confirmed(why)) => writeln!(
             md,
-            "**Confirmed** ({why}): full-model blpc {:.4}, {}, every margin ≥ 0 on the full model; {}. Exported to {}.\n",
+            "**Confirmed** ({why}): full-model {label} {:.4}, {}, every margin ≥ 0 on the full model; {}. Exported to {}.\n",
             b.full.objective,
             status_text(&b.full),
             validation(mf),
@@ -405,7 +407,7 @@ fn report(
         )?,
         Some(Ending::Unconfirmed(why)) => writeln!(
             md,
-            "**Not confirmed** ({why}); nothing exported. Best full-model run: blpc {:.4}, {}.\n",
+            "**Not confirmed** ({why}); nothing exported. Best full-model run: {label} {:.4}, {}.\n",
             b.full.objective,
             status_text(&b.full)
         )?,
@@ -427,16 +429,13 @@ fn report(
     writeln!(md, "## Full-model runs\n")?;
     let mut head = vec!["run".to_string(), "round".into(), "role".into()];
     head.extend(names.iter().cloned());
-    head.extend(
-        [
-            "surrogate blpc",
-            "predicted",
-            "full blpc",
-            "full status",
-            "feasible",
-        ]
-        .map(String::from),
-    );
+    head.extend([
+        format!("surrogate {label}"),
+        "predicted".into(),
+        format!("full {label}"),
+        "full status".into(),
+        "feasible".into(),
+    ]);
     writeln!(md, "| {} |", head.join(" | "))?;
     writeln!(md, "|{}", "---|".repeat(head.len()))?;
     for (k, r) in mf.records.iter().enumerate() {

@@ -25,6 +25,15 @@ pub fn goal_name(problem: &SwimmerProblem) -> &'static str {
     }
 }
 
+/// The objective's column label: "blpc", "|blpc|" or "speed [mm/s]".
+pub fn objective_label(problem: &SwimmerProblem) -> &'static str {
+    match problem.goal {
+        Goal::Blpc => "blpc",
+        Goal::EitherWay => "|blpc|",
+        Goal::SpeedMmPerS => "speed [mm/s]",
+    }
+}
+
 /// "l0_over_l ∈ [0.1, 1], ..." of the problem's variables.
 pub fn search_space(problem: &SwimmerProblem) -> String {
     problem
