@@ -70,7 +70,7 @@ fn film_kernels(c: &mut Criterion) {
     let d = load_design(&repo("designs/carangiform.toml"), &[]).unwrap();
     let mesh = model(&[]).mesh(&d).unwrap();
     let film = FilmQuadrature::new(&mesh.nodes, &mesh.triangles).unwrap();
-    let fluid = Stokeslets::free(1e-6 * film.mean_edge, d.viscosity());
+    let fluid = Stokeslets::free(film.blob(), d.viscosity());
     let n = 3 * mesh.nodes.len();
     let mut g = c.benchmark_group(format!("film_{}_nodes", mesh.nodes.len()));
     g.sample_size(20);

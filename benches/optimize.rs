@@ -47,6 +47,7 @@ fn problem() -> SwimmerProblem {
         bidirectional: None,
         goal: magswim::optimize::problem::Goal::Blpc,
         par: magswim::numerics::parallel::Par::Seq,
+        runs: None,
     }
 }
 

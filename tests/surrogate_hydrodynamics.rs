@@ -103,7 +103,7 @@ fn helicoid(path: &str, turns: f64) -> (Matrix6<f64>, Matrix6<f64>) {
         .iter()
         .map(|p| twist(p.x) * Vector3::new(0.0, p.y, p.z) + Vector3::x() * p.x)
         .collect();
-    let fluid = Stokeslets::free(1e-6 * quad.mean_edge, d.viscosity());
+    let fluid = Stokeslets::free(quad.blob(), d.viscosity());
     (surrogate, quad.rigid_resistance(&fluid, &x, &center))
 }
 

@@ -352,6 +352,30 @@ mod tests {
         (mesh, x, asm, m)
     }
 
+    /// A fixed vector of n entries to apply the operators to.
+    fn probe(n: usize) -> Mat<f64> {
+        Mat::from_fn(n, 1, |i, _| ((i * 7919) % 13) as f64 - 6.0)
+    }
+
+    /// A preconditioner factored from `jac` at `x`, and scratch for both operators.
+    fn factored(jac: &Jacobian<'_>, x: &[Vector3<f64>]) -> (Preconditioner, MemBuffer) {
+        let mut pre = Preconditioner::new(x.len(), Par::Seq);
+        let mem = MemBuffer::new(
+            jac.apply_scratch(1, Par::Seq)
+                .or(pre.apply_scratch(1, Par::Seq)),
+        );
+        pre.refactor(jac, x).unwrap();
+        pre.track(x);
+        (pre, mem)
+    }
+
+    /// `op` v.
+    fn apply(op: &impl LinOp<f64>, v: &Mat<f64>, mem: &mut MemBuffer) -> Mat<f64> {
+        let mut out = Mat::zeros(v.nrows(), 1);
+        op.apply(out.as_mut(), v.as_ref(), Par::Seq, MemStack::new(mem));
+        out
+    }
+
     /// The matrix-free Jacobian equals αI + M H formed densely, and the fresh preconditioner
     /// inverts it; carried through a rigid rotation of the body it still does. Both are in
     /// single precision: the product within 1e-6 (seen 2.3e-7), the inverse within 1e-4 (seen
@@ -374,27 +398,14 @@ mod tests {
         for i in 0..n {
             dense[(i, i)] += alpha;
         }
-        let v = Mat::from_fn(n, 1, |i, _| ((i * 7919) % 13) as f64 - 6.0);
-        let mut pre = Preconditioner::new(x.len(), Par::Seq);
-        let mut mem = MemBuffer::new(
-            jac.apply_scratch(1, Par::Seq)
-                .or(pre.apply_scratch(1, Par::Seq)),
-        );
-        let mut jv = Mat::zeros(n, 1);
-        jac.apply(jv.as_mut(), v.as_ref(), Par::Seq, MemStack::new(&mut mem));
+        let v = probe(n);
+        let (mut pre, mut mem) = factored(&jac, &x);
+        let jv = apply(&jac, &v, &mut mem);
         let expected = &dense * &v;
         let e = (&jv - &expected).norm_l2() / expected.norm_l2();
         assert!(e < 1e-6, "J v off by {e:e}");
 
-        pre.refactor(&jac, &x).unwrap();
-        pre.track(&x);
-        let mut back = Mat::zeros(n, 1);
-        pre.apply(
-            back.as_mut(),
-            jv.as_ref(),
-            Par::Seq,
-            MemStack::new(&mut mem),
-        );
+        let back = apply(&pre, &jv, &mut mem);
         let e = (&back - &v).norm_l2() / v.norm_l2();
         assert!(e < 1e-4, "P⁻¹ J v ≠ v: {e:e}");
         // Rotate the body: J' = Q J Qᵀ exactly for the mobility; P⁻¹ must follow.
@@ -410,13 +421,7 @@ mod tests {
                 ))[i % 3]
             })
         };
-        let mut back = Mat::zeros(n, 1);
-        pre.apply(
-            back.as_mut(),
-            q(&jv).as_ref(),
-            Par::Seq,
-            MemStack::new(&mut mem),
-        );
+        let back = apply(&pre, &q(&jv), &mut mem);
         let e = (&back - &q(&v)).norm_l2() / v.norm_l2();
         assert!(e < 1e-4, "rotation not followed: {e:e}");
     }
@@ -429,7 +434,7 @@ mod tests {
     fn film_preconditioner_inverts_the_film_jacobian() {
         let (mesh, x, asm, _) = setup();
         let film = FilmQuadrature::new(&mesh.nodes, &mesh.triangles).unwrap();
-        let fluid = Stokeslets::free(1e-6 * film.mean_edge, 1.0);
+        let fluid = Stokeslets::free(film.blob(), 1.0);
         let n = 3 * x.len();
         let mut mt = Mat::zeros(n, n);
         film.fill_collocation_transposed(&fluid, &x, &mut mt);
@@ -441,23 +446,9 @@ mod tests {
             asm: &asm,
             film: Some(&film),
         };
-        let v = Mat::from_fn(n, 1, |i, _| ((i * 7919) % 13) as f64 - 6.0);
-        let mut pre = Preconditioner::new(x.len(), Par::Seq);
-        let mut mem = MemBuffer::new(
-            jac.apply_scratch(1, Par::Seq)
-                .or(pre.apply_scratch(1, Par::Seq)),
-        );
-        let mut jv = Mat::zeros(n, 1);
-        jac.apply(jv.as_mut(), v.as_ref(), Par::Seq, MemStack::new(&mut mem));
-        pre.refactor(&jac, &x).unwrap();
-        pre.track(&x);
-        let mut back = Mat::zeros(n, 1);
-        pre.apply(
-            back.as_mut(),
-            jv.as_ref(),
-            Par::Seq,
-            MemStack::new(&mut mem),
-        );
+        let v = probe(n);
+        let (pre, mut mem) = factored(&jac, &x);
+        let back = apply(&pre, &apply(&jac, &v, &mut mem), &mut mem);
         let e = (&back - &v).norm_l2() / v.norm_l2();
         assert!(e < 1e-3, "P⁻¹ J v ≠ v: {e:e}");
     }

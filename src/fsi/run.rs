@@ -55,7 +55,7 @@ pub fn hydrodynamics_for(
             let film = FilmQuadrature::new(&mesh.nodes, &mesh.triangles)
                 .map_err(|e| SimError::Setup(format!("film quadrature: {e}")))?;
             let fluid = Stokeslets {
-                eps: 1e-6 * film.mean_edge,
+                eps: film.blob(),
                 ..nodal
             };
             (fluid, Some(film), nodal)

@@ -9,25 +9,17 @@ use faer::traits::RealField;
 use faer::{Conj, Mat, MatMut, Par};
 
 /// The real types a [`DenseLu`] is kept in.
-pub trait Real: RealField + Copy + Into<f64> + std::ops::AddAssign {
+pub trait Real: RealField + Copy + Into<f64> {
     /// The unit round-off.
     const EPSILON: f64;
-    /// `x` rounded to this type.
-    fn of(x: f64) -> Self;
 }
 
 impl Real for f64 {
     const EPSILON: f64 = f64::EPSILON;
-    fn of(x: f64) -> Self {
-        x
-    }
 }
 
 impl Real for f32 {
     const EPSILON: f64 = f32::EPSILON as f64;
-    fn of(x: f64) -> Self {
-        x as f32
-    }
 }
 
 /// A pivot that makes the factor unusable: non-finite, or at round-off level of the largest.

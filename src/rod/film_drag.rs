@@ -141,7 +141,7 @@ impl FilmDrag {
         Ok(FilmDrag {
             fluid: Stokeslets {
                 par: Par::Seq,
-                ..Stokeslets::free(1e-6 * quad.mean_edge, design.viscosity())
+                ..Stokeslets::free(quad.blob(), design.viscosity())
             },
             quad,
             attach,

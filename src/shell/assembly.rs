@@ -8,6 +8,7 @@ use crate::shell::element::{self, ShellMaterial};
 use crate::shell::mesh::ShellMesh;
 use crate::sim::contact::SelfContact;
 use faer::reborrow::ReborrowMut;
+use faer::traits::math_utils::from_f64;
 use faer::{MatMut, MatRef};
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
@@ -334,7 +335,7 @@ impl ShellAssembly {
             a.col(c).try_as_col_major().expect("column").as_slice()
         };
         let fill = |(mut block, column): (MatMut<'_, T>, &Vec<(usize, usize)>)| {
-            block.fill(T::of(0.0));
+            block.fill(from_f64::<T>(0.0));
             for &(slot, i) in column {
                 let h = &self.hess[slot];
                 for q in 0..3 {
@@ -346,7 +347,7 @@ impl ShellAssembly {
                     let dst = dst.as_slice_mut();
                     for p in 0..3 {
                         if h[(p, q)] != 0.0 {
-                            let c = T::of(h[(p, q)]);
+                            let c = from_f64::<T>(h[(p, q)]);
                             for (d, s) in dst.iter_mut().zip(src(i, p)) {
                                 *d += c * *s;
                             }
@@ -371,7 +372,7 @@ impl ShellAssembly {
         for &(i, j, ref h) in &self.extra {
             for q in 0..3 {
                 for p in 0..3 {
-                    let c = T::of(h[(p, q)]);
+                    let c = from_f64::<T>(h[(p, q)]);
                     for (r, s) in src(i, p).iter().enumerate() {
                         out[(r, 3 * j + q)] += c * *s;
                     }

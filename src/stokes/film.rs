@@ -64,6 +64,10 @@ const NEAR_SIZE: f64 = 0.4;
 /// Triangles nearer to a target than this many mean edge lengths are integrated in full.
 const CLOSE: f64 = 2.0;
 
+/// The kernel's blob over the mean edge length: it only removes the 0/0 at a quadrature point
+/// on the target (the module docs), so the error is not tied to it.
+const BLOB_OVER_EDGE: f64 = 1e-6;
+
 /// How a triangle is integrated for one target.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Zone {
@@ -341,6 +345,11 @@ impl FilmQuadrature {
         })
     }
 
+    /// The blob ε of the Stokeslets this quadrature integrates [m].
+    pub fn blob(&self) -> f64 {
+        BLOB_OVER_EDGE * self.mean_edge
+    }
+
     /// What every row of the collocation matrix at configuration `x` shares: triangle areas
     /// and centroids, each triangle's moment points, each node's far point and weight.
     fn configuration(&self, x: &[Vector3<f64>]) -> Configuration {
@@ -408,24 +417,16 @@ impl FilmQuadrature {
                 Zone::Far
             };
         }
-        // Nodes with a far triangle contribute through their far point, less what their
-        // nearer triangles give through it.
+        // Nodes with a far triangle contribute through their far point, which carries the
+        // weight of their far triangles only.
         far.fill(false);
-        for (tri, z) in self.triangles.iter().zip(zone.iter()) {
-            if *z == Zone::Far {
-                for &k in tri {
+        weight.copy_from_slice(&c.far_weights);
+        for ((tri, z), moments) in self.triangles.iter().zip(zone.iter()).zip(&c.moment_points) {
+            for (&k, (_, w)) in tri.iter().zip(moments) {
+                if *z == Zone::Far {
                     far[k] = true;
-                }
-            }
-        }
-        // A far node's point carries the weight of its far triangles only.
-        for (k, w) in weight.iter_mut().enumerate() {
-            *w = if far[k] { c.far_weights[k] } else { 0.0 };
-        }
-        for (t, tri) in self.triangles.iter().enumerate() {
-            if zone[t] != Zone::Far {
-                for k in 0..3 {
-                    weight[tri[k]] -= c.moment_points[t][k].1;
+                } else {
+                    weight[k] -= w;
                 }
             }
         }
