@@ -10,7 +10,7 @@ bin=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
 repo=$(cd "$(dirname "$0")/../.." && pwd)
 work=$(mktemp -d)
 chmod 0755 "$work"  # munged needs every directory on its socket path searchable
-trap '"$repo/scripts/slurm/localhost.sh" down "$work/slurm"; rm -rf "$work"' EXIT
+trap '"$repo/scripts/slurm/localhost.sh" down "$work/slurm"; rm -rf "$work" || echo "warning: could not remove $work" >&2' EXIT
 plan=$repo/tests/data/sweep-small.toml
 "$bin" sweep "$plan" --out "$work/whole" >/dev/null
 "$repo/scripts/slurm/localhost.sh" up "$work/slurm"

@@ -76,8 +76,15 @@ CONF
 
 down() {
   # Only what `up` started, by its pid files.
+  # Each daemon is waited for (up to 20 s, then SIGKILL): slurmctld writes its state files as it
+  # shuts down, and removing the state directory under it fails.
   for pid in "$state/slurmd.pid" "$state/slurmctld.pid" "$state/munged.pid"; do
-    if [ -f "$pid" ]; then kill "$(cat "$pid")" 2>/dev/null || true; rm -f "$pid"; fi
+    [ -f "$pid" ] || continue
+    p=$(cat "$pid")
+    kill "$p" 2>/dev/null || true
+    for _ in $(seq 200); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
+    kill -9 "$p" 2>/dev/null || true
+    rm -f "$pid"
   done
 }
 
