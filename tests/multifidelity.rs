@@ -1,6 +1,6 @@
 //! The multi-fidelity search on toy pairs of models with known answers: a cheap function and a
 //! shifted, scaled "truth".
-use magswim::optimize::multifidelity::{Ending, Models, MultiFidelity, Run, Settings};
+use magswim::optimize::multifidelity::{Ending, Models, MultiFidelity, Role, Run, Settings};
 use magswim::optimize::problem::{Evaluator, Outcome};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -101,8 +101,36 @@ fn ends_at_the_truths_constrained_optimum() {
     );
     assert!((f - 0.14).abs() < 0.02 * 0.14, "objective {f}");
     assert!(best.full.feasible);
+    // A gradient run better on the full model than the round's incumbent becomes the incumbent
+    // (the toy's budget always holds the next round).
+    let mut before = 0; // the one start
+    for round in &s.rounds {
+        let best_gradient = s
+            .records
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.round == round.round && r.role == Role::Gradient)
+            .max_by(|a, b| a.1.full.objective.total_cmp(&b.1.full.objective));
+        if let Some((k, r)) = best_gradient
+            && r.full.feasible
+            && r.full.objective > s.records[before].full.objective
+        {
+            assert_eq!(
+                round.step, "moved to a gradient run",
+                "round {}",
+                round.round
+            );
+            assert_eq!(round.incumbent, k, "round {}", round.round);
+        }
+        before = round.incumbent;
+    }
+    let moves = s
+        .rounds
+        .iter()
+        .filter(|r| r.step == "moved to a gradient run")
+        .count();
     println!(
-        "{x:?} {f}: {} full runs, {} cheap, {} rounds",
+        "{x:?} {f}: {} full runs, {} cheap, {} rounds ({moves} moved to a gradient run)",
         s.records.len(),
         s.cheap_evaluations,
         s.rounds.len()
@@ -160,4 +188,103 @@ fn resume_after_a_kill_mid_round_gives_the_same_answer() {
     assert_eq!(resumed.end, whole.end);
     assert_eq!(resumed.records.len(), whole.records.len());
     assert_eq!(resumed.best().unwrap().x, whole.best().unwrap().x);
+}
+
+/// The cheap model with a margin only it has, x ≤ limit (as the surrogate's stability is in
+/// the rounds: the full model checks it only at the end).
+struct CheapWithOwnMargin(Bowl, f64);
+
+impl Evaluator for CheapWithOwnMargin {
+    fn constraint_names(&self) -> Vec<String> {
+        vec!["sum".into(), "own".into()]
+    }
+    fn evaluate(&self, x: &[f64]) -> anyhow::Result<Outcome> {
+        let mut o = self.0.evaluate(x)?;
+        o.constraints.push(self.1 - x[0]);
+        o.feasible &= x[0] <= self.1;
+        Ok(o)
+    }
+}
+
+/// A gradient run that swims better on the full model but breaks a margin only the surrogate
+/// has never becomes the incumbent: every incumbent keeps x ≤ 0.45, and the search ends at the
+/// truth's optimum under it, (0.45, 0.45) (objective 0.5 − 2(0.1225 + 0.0625) = 0.13).
+#[test]
+fn a_gradient_run_breaking_a_surrogate_only_margin_is_not_adopted() {
+    let m = Models {
+        cheap: Arc::new(CheapWithOwnMargin(bowl(1.0, 0.0, (0.3, 0.3), 1.0), 0.45)),
+        ..models(truth())
+    };
+    let mut s = MultiFidelity::new(settings(), vec![vec![0.1, 0.1]]).unwrap();
+    assert_eq!(run(&mut s, &m, None), Run::Ended);
+    for round in &s.rounds {
+        let x = &s.records[round.incumbent].x;
+        assert!(
+            x[0] <= 0.45 + 1e-12,
+            "round {}: incumbent at {x:?}",
+            round.round
+        );
+    }
+    // The case arose: a gradient run past the margin beat the optimum under it.
+    assert!(
+        s.records
+            .iter()
+            .any(|r| { r.role == Role::Gradient && r.x[0] > 0.45 && r.full.objective > 0.13 })
+    );
+    let best = s.best().unwrap();
+    assert!(matches!(s.end, Some(Ending::Confirmed(_))), "{:?}", s.end);
+    assert!(
+        (best.full.objective - 0.13).abs() < 0.02 * 0.13,
+        "{:?}",
+        best.x
+    );
+}
+
+/// A final check that finds the cheap model's own margin met everywhere (margin 1).
+struct OwnMetEverywhere;
+
+impl Evaluator for OwnMetEverywhere {
+    fn constraint_names(&self) -> Vec<String> {
+        vec!["own".into()]
+    }
+    fn evaluate(&self, _: &[f64]) -> anyhow::Result<Outcome> {
+        Ok(Outcome {
+            objective: 0.0,
+            constraints: vec![1.0],
+            feasible: true,
+            status: None,
+        })
+    }
+}
+
+/// When the final check (the full model's verdict on the margins only the surrogate has in the
+/// rounds) finds the vetoed gradient run fine, the run is adopted and the margin corrected
+/// there: the search ends confirmed at the truth's optimum (0.5, 0.4), past the cheap model's
+/// x ≤ 0.35.
+#[test]
+fn a_gradient_run_the_final_check_clears_is_adopted() {
+    let m = Models {
+        cheap: Arc::new(CheapWithOwnMargin(bowl(1.0, 0.0, (0.3, 0.3), 1.0), 0.35)),
+        final_check: Some(Arc::new(OwnMetEverywhere)),
+        ..models(truth())
+    };
+    let mut s = MultiFidelity::new(settings(), vec![vec![0.1, 0.1]]).unwrap();
+    assert_eq!(run(&mut s, &m, None), Run::Ended);
+    assert!(matches!(s.end, Some(Ending::Confirmed(_))), "{:?}", s.end);
+    let best = s.best().unwrap();
+    let x = &best.x;
+    assert!(
+        (x[0] - 0.5).abs() < 0.02 && (x[1] - 0.4).abs() < 0.02,
+        "ended at {x:?}"
+    );
+    assert!(
+        s.rounds
+            .iter()
+            .any(|r| r.step == "moved to a gradient run the full model checked")
+    );
+    println!(
+        "{x:?} {}: {} full runs",
+        best.full.objective,
+        s.full_evaluations()
+    );
 }

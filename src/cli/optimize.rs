@@ -28,8 +28,9 @@ pub struct OptimizeArgs {
     /// design is exported; single: one model (--model) evaluates every point.
     #[arg(long, value_enum, default_value = "multi")]
     pub fidelity: FidelityArg,
-    /// Most full-model runs of a multi-fidelity search (the final check's included).
-    #[arg(long, default_value_t = 20, allow_negative_numbers = true, value_parser = count(FULL_BUDGET.0, FULL_BUDGET.1))]
+    /// Most full-model runs of a multi-fidelity search (the final check's included): a round costs
+    /// one run per variable and a proposal, so 30 holds the starts and five rounds of four variables.
+    #[arg(long, default_value_t = 30, allow_negative_numbers = true, value_parser = count(FULL_BUDGET.0, FULL_BUDGET.1))]
     pub full_budget: usize,
     /// Search space: lab (the design file's [optimize] bounds, else L0/L, L/W and the field up
     /// to the coil limit, in the design's material and fluid) or paper (L0/L, L/W, Mn ∈ [1, 500]

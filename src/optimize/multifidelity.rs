@@ -2,7 +2,11 @@
 //! 1998): each round the surrogate, corrected to agree with the full model to first order at the
 //! incumbent, is searched inside a trust region by the argmin solver of [`super::solver`]; its
 //! best point runs on the full model, and the ratio of actual to predicted improvement moves the
-//! incumbent and sizes the region.
+//! incumbent and sizes the region. A gradient run better than the incumbent on the full model
+//! becomes the incumbent at once (the next round starts there), if the margins only the
+//! surrogate has in the rounds (stability, reversal) hold there on the corrected surrogate or,
+//! run once for it, on the full model's final check; those margins are corrected to zeroth order
+//! where the final check ran.
 //!
 //! The correction is additive, for the objective and each margin the two models share: its value
 //! at the incumbent is the full-minus-surrogate discrepancy there, its gradient that of forward
@@ -125,7 +129,7 @@ pub struct RoundRecord {
     pub incumbent: usize,
     /// Trust radius after the round.
     pub radius: f64,
-    /// accepted, rejected, stationary or the ending.
+    /// accepted, rejected, moved to a gradient run, stationary or the ending.
     pub step: String,
     /// Actual over predicted merit reduction (none without a proposal run).
     pub ratio: Option<f64>,
@@ -403,13 +407,26 @@ impl MultiFidelity {
                 }))
                 .collect()
         };
-        let offset = delta(c);
+        let mut offset = delta(c);
         let center = self.records[c].u.clone();
         let mut gradient = vec![vec![0.0; center.len()]; offset.len()];
         for (i, &s) in steps.iter().enumerate() {
             let h = self.records[s].u[i] - center[i];
             for (g, (d, o)) in gradient.iter_mut().zip(delta(s).iter().zip(&offset)) {
                 g[i] = (d - o) / h;
+            }
+        }
+        // The margins only the final check evaluates on the full model (stability, reversal)
+        // are corrected to zeroth order where it ran at the centre.
+        if let (Some(check), Some(done)) = (&models.final_check, &self.records[c].final_check) {
+            let names = check.constraint_names();
+            let cheap = &self.records[c].cheap;
+            for (j, name) in models.cheap.constraint_names().iter().enumerate() {
+                if let Some(f) = names.iter().position(|n| n == name)
+                    && map[j].is_none()
+                {
+                    offset[1 + j] = done.constraints[f] - cheap.constraints[j];
+                }
             }
         }
         Correction {
@@ -419,15 +436,17 @@ impl MultiFidelity {
         }
     }
 
-    /// Runs the final check on record `k`; true when all its margins are ≥ 0.
+    /// Runs the final check on record `k` (once: a stored check is reused); true when all its
+    /// margins are ≥ 0.
     fn final_check(&mut self, models: &Models, k: usize) -> Result<bool> {
         let Some(check) = &models.final_check else {
             return Ok(true);
         };
-        let o = check.evaluate(&self.records[k].x)?;
-        let pass = o.feasible && o.constraints.iter().all(|&c| c >= 0.0);
-        self.records[k].final_check = Some(o);
-        Ok(pass)
+        if self.records[k].final_check.is_none() {
+            self.records[k].final_check = Some(check.evaluate(&self.records[k].x)?);
+        }
+        let o = self.records[k].final_check.as_ref().expect("just run");
+        Ok(o.feasible && o.constraints.iter().all(|&c| c >= 0.0))
     }
 
     /// Ends the search at the incumbent: confirmed (`why`) if the final check passes.
@@ -576,6 +595,52 @@ impl MultiFidelity {
             .map(|u| self.records.iter().position(|r| r.u == *u).expect("run"))
             .collect();
         let correction = self.correction(models, c, &steps);
+        // A gradient run better on the full model than the incumbent is an accepted step (any
+        // evaluated point of lower merit may become the incumbent), and the next round starts
+        // there at the same radius, if the budget still holds that round. The margins only the
+        // surrogate has in the rounds (stability, reversal) must hold at it on the corrected
+        // surrogate, or else on the full model: the final check decides them for the best such
+        // run, once, if the budget also holds the check.
+        let full_merit = |k: usize| self.merit(&self.records[k].full);
+        let mut better: Vec<usize> = steps
+            .iter()
+            .copied()
+            .filter(|&k| self.records[k].full.feasible && full_merit(k) < full_merit(c))
+            .collect();
+        better.sort_by(|&a, &b| full_merit(a).total_cmp(&full_merit(b)));
+        let left = self.settings.full_budget as isize - self.full_evaluations() as isize;
+        let rounds_left = |extra: usize| (extra + n + 2) as isize <= left;
+        let cleared: Vec<bool> = better
+            .iter()
+            .map(|&k| {
+                let r = &self.records[k];
+                correction.apply(&r.u, &r.cheap).feasible
+            })
+            .collect();
+        let mut adopt = None;
+        if let Some(&k) = better.first()
+            && rounds_left(0)
+        {
+            if cleared[0] {
+                adopt = Some((k, "moved to a gradient run"));
+            } else if models.final_check.is_some() && rounds_left(1) {
+                let passed = self.final_check(models, k)?;
+                self.save(file)?;
+                if passed {
+                    adopt = Some((k, "moved to a gradient run the full model checked"));
+                }
+            }
+            if adopt.is_none() {
+                adopt = (0..better.len())
+                    .find(|&i| cleared[i])
+                    .map(|i| (better[i], "moved to a gradient run"));
+            }
+        }
+        if let Some((k, step)) = adopt {
+            self.incumbent = Some(k);
+            self.log_round_as(k, step, None, None, 0);
+            return Ok(Run::Ended);
+        }
         let (proposal, predicted, cheap_evaluations) =
             self.propose(models, &uc, correction.clone())?;
         let at_center = correction.apply(&uc, &self.records[c].cheap);
