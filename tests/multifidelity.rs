@@ -282,9 +282,50 @@ fn a_gradient_run_the_final_check_clears_is_adopted() {
             .iter()
             .any(|r| r.step == "moved to a gradient run the full model checked")
     );
-    println!(
-        "{x:?} {}: {} full runs",
-        best.full.objective,
-        s.full_evaluations()
+}
+
+/// A final check whose margin is x ≤ 0.35, where the cheap model sees none (x ≤ 1).
+struct OwnBelow(f64);
+
+impl Evaluator for OwnBelow {
+    fn constraint_names(&self) -> Vec<String> {
+        vec!["own".into()]
+    }
+    fn evaluate(&self, x: &[f64]) -> anyhow::Result<Outcome> {
+        let c = self.0 - x[0];
+        Ok(Outcome {
+            objective: 0.0,
+            constraints: vec![c],
+            feasible: c >= 0.0,
+            status: None,
+        })
+    }
+}
+
+/// A failed final check does not end a search that has budget left: the failed margin is
+/// corrected at the incumbent and the search trades objective for it, ending confirmed at the
+/// truth's optimum under the check's margin x ≤ 0.35: (0.35, 0.55), objective
+/// 0.5 − 2(0.2025 + 0.0225) = 0.05.
+#[test]
+fn a_failed_final_check_moves_the_search_to_where_the_check_holds() {
+    let m = Models {
+        cheap: Arc::new(CheapWithOwnMargin(bowl(1.0, 0.0, (0.3, 0.3), 1.0), 1.0)),
+        final_check: Some(Arc::new(OwnBelow(0.35))),
+        ..models(truth())
+    };
+    let mut s = MultiFidelity::new(settings(), vec![vec![0.1, 0.1]]).unwrap();
+    assert_eq!(run(&mut s, &m, None), Run::Ended);
+    assert!(matches!(s.end, Some(Ending::Confirmed(_))), "{:?}", s.end);
+    assert!(
+        s.rounds
+            .iter()
+            .any(|r| r.step.starts_with("final check failed"))
     );
+    let best = s.best().unwrap();
+    let x = &best.x;
+    assert!(
+        (x[0] - 0.35).abs() < 0.02 && (x[1] - 0.55).abs() < 0.02,
+        "ended at {x:?}"
+    );
+    assert!((best.full.objective - 0.05).abs() < 0.1 * 0.05);
 }

@@ -153,7 +153,7 @@ pub fn run(args: &Request, opened: Opened) -> Result<Job> {
     let mut mf = match MultiFidelity::load(&file)? {
         Some(mut saved) => {
             // A larger budget continues a search that ended for want of one.
-            if matches!(&saved.end, Some(Ending::Unconfirmed(why)) if why == BUDGET_SPENT)
+            if matches!(&saved.end, Some(Ending::Unconfirmed(why)) if why.starts_with(BUDGET_SPENT))
                 && args.full_budget > saved.settings.full_budget
             {
                 saved.end = None;

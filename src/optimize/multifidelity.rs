@@ -117,7 +117,17 @@ impl FullRecord {
 
     /// As predicted, and feasible on the full model.
     pub fn confirmed(&self, tolerance: f64) -> bool {
-        self.full.feasible && self.as_predicted(tolerance)
+        self.outcome().feasible && self.as_predicted(tolerance)
+    }
+
+    /// The full model's outcome with the final check's margins after the run's, if it ran.
+    pub fn outcome(&self) -> Outcome {
+        let mut o = self.full.clone();
+        if let Some(check) = &self.final_check {
+            o.constraints.extend(&check.constraints);
+            o.feasible &= check.feasible && check.constraints.iter().all(|&c| c >= 0.0);
+        }
+        o
     }
 }
 
@@ -137,8 +147,11 @@ pub struct RoundRecord {
     pub cheap_evaluations: usize,
 }
 
-/// Why a search ended unconfirmed when its full-model budget ran out.
+/// Why a search ended unconfirmed when its full-model budget ran out (the start of the reason).
 pub const BUDGET_SPENT: &str = "full-model budget spent";
+
+/// A round's step when the incumbent failed its final check and the search goes on.
+const CHECK_FAILED: &str = "final check failed: searching on";
 
 /// How the search ended.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -417,10 +430,16 @@ impl MultiFidelity {
             }
         }
         // The margins only the final check evaluates on the full model (stability, reversal)
-        // are corrected to zeroth order where it ran at the centre.
-        if let (Some(check), Some(done)) = (&models.final_check, &self.records[c].final_check) {
+        // are corrected to zeroth order, by their discrepancy at the checked run nearest the
+        // centre.
+        let nearest = self
+            .records
+            .iter()
+            .filter(|r| r.final_check.is_some())
+            .min_by(|a, b| distance(&a.u, &center).total_cmp(&distance(&b.u, &center)));
+        if let (Some(check), Some(r)) = (&models.final_check, nearest) {
             let names = check.constraint_names();
-            let cheap = &self.records[c].cheap;
+            let (cheap, done) = (&r.cheap, r.final_check.as_ref().expect("checked"));
             for (j, name) in models.cheap.constraint_names().iter().enumerate() {
                 if let Some(f) = names.iter().position(|n| n == name)
                     && map[j].is_none()
@@ -449,32 +468,47 @@ impl MultiFidelity {
         Ok(o.feasible && o.constraints.iter().all(|&c| c >= 0.0))
     }
 
-    /// Ends the search at the incumbent: confirmed (`why`) if the final check passes.
-    /// `by` is the run whose prediction validated the corrected surrogate (none when it is
-    /// stationary at the incumbent).
-    fn finish(&mut self, models: &Models, why: &str, by: Option<usize>) -> Result<Ending> {
-        let k = self.incumbent.expect("a round has an incumbent");
-        self.validated_by = by;
-        Ok(if self.final_check(models, k)? {
-            Ending::Confirmed(why.into())
-        } else {
-            let names = models
-                .final_check
-                .as_ref()
-                .map(|c| c.constraint_names())
-                .unwrap_or_default();
-            let check = self.records[k].final_check.as_ref().expect("just run");
-            let failed: Vec<String> = names
-                .iter()
-                .zip(&check.constraints)
-                .filter(|(_, m)| **m < 0.0)
-                .map(|(n, m)| format!("{n} margin {m:.2}"))
-                .collect();
-            Ending::Unconfirmed(format!(
-                "{why}, but the final check failed on the full model: {}",
+    /// What failed in record `k`'s final check, if it ran and failed.
+    fn check_failure(&self, models: &Models, k: usize) -> Option<String> {
+        let check = self.records[k].final_check.as_ref()?;
+        let names = models
+            .final_check
+            .as_ref()
+            .map(|c| c.constraint_names())
+            .unwrap_or_default();
+        let failed: Vec<String> = names
+            .iter()
+            .zip(&check.constraints)
+            .filter(|(_, m)| **m < 0.0)
+            .map(|(n, m)| format!("{n} margin {m:.2}"))
+            .collect();
+        (!failed.is_empty() || !check.feasible).then(|| {
+            format!(
+                "the final check failed on the full model at run {k}: {}",
                 failed.join(", ")
-            ))
+            )
         })
+    }
+
+    /// Ends the search at the incumbent, confirmed (`why`), if the final check passes. If it
+    /// fails, the search goes on while the budget holds a round and another check (the failed
+    /// margins now corrected at the incumbent, so the corrected surrogate trades objective for
+    /// them): none; otherwise it ends unconfirmed. `by` is the run whose prediction validated
+    /// the corrected surrogate (none when it is stationary at the incumbent).
+    fn finish(&mut self, models: &Models, why: &str, by: Option<usize>) -> Result<Option<Ending>> {
+        let k = self.incumbent.expect("a round has an incumbent");
+        if self.final_check(models, k)? {
+            self.validated_by = by;
+            return Ok(Some(Ending::Confirmed(why.into())));
+        }
+        let n = self.settings.lower.len();
+        if self.full_evaluations() + n + 2 <= self.settings.full_budget {
+            return Ok(None);
+        }
+        let failure = self.check_failure(models, k).unwrap_or_default();
+        Ok(Some(Ending::Unconfirmed(format!(
+            "{BUDGET_SPENT} after {why}: {failure}"
+        ))))
     }
 
     /// Runs (or resumes) the search until it ends or `interrupt` is set, saving to `file` after
@@ -555,16 +589,16 @@ impl MultiFidelity {
         let tol = self.settings.tolerance;
         // A round needs n gradient runs, a proposal and a final check.
         if self.full_evaluations() + n + 2 > self.settings.full_budget {
-            let end = if self.records[c].confirmed(tol) {
-                self.finish(
+            let end = match self.check_failure(models, c) {
+                _ if self.records[c].confirmed(tol) => self.finish(
                     models,
                     "full-model budget spent at a confirmed incumbent",
                     Some(c),
-                )?
-            } else {
-                Ending::Unconfirmed(BUDGET_SPENT.into())
+                )?,
+                Some(failure) => Some(Ending::Unconfirmed(format!("{BUDGET_SPENT}: {failure}"))),
+                None => Some(Ending::Unconfirmed(BUDGET_SPENT.into())),
             };
-            self.log_round_as(c, "", Some(end), None, 0);
+            self.log_round_as(c, "", end, None, 0);
             return Ok(Run::Ended);
         }
         let uc = self.records[c].u.clone();
@@ -601,11 +635,11 @@ impl MultiFidelity {
         // surrogate has in the rounds (stability, reversal) must hold at it on the corrected
         // surrogate, or else on the full model: the final check decides them for the best such
         // run, once, if the budget also holds the check.
-        let full_merit = |k: usize| self.merit(&self.records[k].full);
+        let full_merit = |k: usize| self.merit(&self.records[k].outcome());
         let mut better: Vec<usize> = steps
             .iter()
             .copied()
-            .filter(|&k| self.records[k].full.feasible && full_merit(k) < full_merit(c))
+            .filter(|&k| self.records[k].outcome().feasible && full_merit(k) < full_merit(c))
             .collect();
         better.sort_by(|&a, &b| full_merit(a).total_cmp(&full_merit(b)));
         let left = self.settings.full_budget as isize - self.full_evaluations() as isize;
@@ -648,14 +682,22 @@ impl MultiFidelity {
         let step = distance(&proposal, &uc);
         if step < 1e-6 || reduction <= 1e-9 {
             // The corrected surrogate, exact to first order here, sees no better point.
-            let end = if self.records[c].full.feasible {
-                Some(self.finish(models, "the corrected surrogate sees no better point", None)?)
+            let (end, label) = if self.records[c].outcome().feasible {
+                let end =
+                    self.finish(models, "the corrected surrogate sees no better point", None)?;
+                (end, CHECK_FAILED)
             } else {
                 self.radius *= 0.5;
-                (self.radius < self.settings.min_radius)
-                    .then(|| Ending::Unconfirmed("no feasible point on the full model".into()))
+                let end = (self.radius < self.settings.min_radius).then(|| {
+                    let failure = self.check_failure(models, c);
+                    Ending::Unconfirmed(format!(
+                        "no feasible point on the full model{}",
+                        failure.map(|f| format!(" ({f})")).unwrap_or_default()
+                    ))
+                });
+                (end, "stationary")
             };
-            self.log_round_as(c, "stationary", end, None, cheap_evaluations);
+            self.log_round_as(c, label, end, None, cheap_evaluations);
             return Ok(Run::Ended);
         }
         let t = match self.records.iter().position(|r| r.u == proposal) {
@@ -667,8 +709,9 @@ impl MultiFidelity {
                 t
             }
         };
-        let ratio =
-            (self.merit(&self.records[c].full) - self.merit(&self.records[t].full)) / reduction;
+        let ratio = (self.merit(&self.records[c].outcome())
+            - self.merit(&self.records[t].outcome()))
+            / reduction;
         let r = self.radius;
         let accepted = ratio > 0.0;
         if accepted {
@@ -685,11 +728,13 @@ impl MultiFidelity {
         // The proposal ran as predicted: the corrected surrogate is right about this region.
         // Accepted inside the region, nothing better is predicted; rejected, what it predicted
         // beyond the incumbent is below its validated accuracy.
+        let mut label = if accepted { "accepted" } else { "rejected" };
+        let collapsed = "trust region collapsed: the corrected surrogate kept mispredicting";
         let end = if self.records[t].as_predicted(tol)
-            && self.records[incumbent].full.feasible
+            && self.records[incumbent].outcome().feasible
             && (!accepted || step < 0.99 * r)
         {
-            Some(self.finish(
+            let end = self.finish(
                 models,
                 if accepted {
                     "the proposal inside the trust region ran as predicted"
@@ -697,7 +742,11 @@ impl MultiFidelity {
                     "the proposal ran as predicted and no better than the incumbent"
                 },
                 Some(t),
-            )?)
+            )?;
+            if end.is_none() {
+                label = CHECK_FAILED;
+            }
+            end
         } else if self.radius < self.settings.min_radius {
             Some(if self.records[incumbent].confirmed(tol) {
                 self.finish(
@@ -705,15 +754,16 @@ impl MultiFidelity {
                     "trust region collapsed at a confirmed incumbent",
                     Some(incumbent),
                 )?
+                .unwrap_or_else(|| Ending::Unconfirmed(collapsed.into()))
             } else {
-                Ending::Unconfirmed(
-                    "trust region collapsed: the corrected surrogate kept mispredicting".into(),
-                )
+                Ending::Unconfirmed(match self.check_failure(models, incumbent) {
+                    Some(f) => format!("{collapsed} ({f})"),
+                    None => collapsed.into(),
+                })
             })
         } else {
             None
         };
-        let label = if accepted { "accepted" } else { "rejected" };
         self.log_round_as(incumbent, label, end, Some(ratio), cheap_evaluations);
         Ok(Run::Ended)
     }
