@@ -413,17 +413,20 @@ fn report(
         )?,
         None => {}
     }
+    let check_text = |check: &Outcome| {
+        check
+            .constraints
+            .iter()
+            .zip(constraints.iter().skip(b.full.constraints.len()))
+            .map(|(m, n)| format!("{n} margin {m:.2}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     if let Some(check) = &b.final_check {
         writeln!(
             md,
             "Final check on the full model: {}.\n",
-            check
-                .constraints
-                .iter()
-                .zip(constraints.iter().skip(b.full.constraints.len()))
-                .map(|(m, n)| format!("{n} margin {m:.2}"))
-                .collect::<Vec<_>>()
-                .join(", ")
+            check_text(check)
         )?;
     }
     writeln!(md, "## Full-model runs\n")?;
@@ -435,6 +438,7 @@ fn report(
         format!("full {label}"),
         "full status".into(),
         "feasible".into(),
+        "final check".into(),
     ]);
     writeln!(md, "| {} |", head.join(" | "))?;
     writeln!(md, "|{}", "---|".repeat(head.len()))?;
@@ -454,6 +458,12 @@ fn report(
         row.push(format!("{:.4}", r.full.objective));
         row.push(r.full.status.map(|s| format!("{s:?}")).unwrap_or_default());
         row.push(if r.full.feasible { "yes" } else { "no" }.into());
+        row.push(
+            r.final_check
+                .as_ref()
+                .map(check_text)
+                .unwrap_or_else(|| "–".into()),
+        );
         writeln!(md, "| {} |", row.join(" | "))?;
     }
     writeln!(

@@ -506,9 +506,13 @@ impl MultiFidelity {
             return Ok(None);
         }
         let failure = self.check_failure(models, k).unwrap_or_default();
-        Ok(Some(Ending::Unconfirmed(format!(
-            "{BUDGET_SPENT} after {why}: {failure}"
-        ))))
+        Ok(Some(Ending::Unconfirmed(
+            if why.starts_with(BUDGET_SPENT) {
+                format!("{why}, but {failure}")
+            } else {
+                format!("{BUDGET_SPENT} for another round: {why}, but {failure}")
+            },
+        )))
     }
 
     /// Runs (or resumes) the search until it ends or `interrupt` is set, saving to `file` after
