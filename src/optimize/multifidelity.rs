@@ -17,7 +17,8 @@
 //! incumbent; or when the corrected surrogate, exact to first order, sees no better point; and
 //! in both cases the final check (stability, reversal: the expensive margins) passes on the full
 //! model.
-//! Anything else (full-model budget spent, region collapsed, final check failed) ends
+//! A failed final check does not end a search with budget left: the failed margins are corrected
+//! there and the rounds go on. Anything else (full-model budget spent, region collapsed) ends
 //! *unconfirmed*.
 //!
 //! Everything lives in [`MultiFidelity`], saved atomically after every batch of full-model runs,
