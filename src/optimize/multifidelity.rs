@@ -126,7 +126,7 @@ impl FullRecord {
         let mut o = self.full.clone();
         if let Some(check) = &self.final_check {
             o.constraints.extend(&check.constraints);
-            o.feasible &= check.feasible && check.constraints.iter().all(|&c| c >= 0.0);
+            o.feasible &= passes(check);
         }
         o
     }
@@ -150,6 +150,11 @@ pub struct RoundRecord {
 
 /// Why a search ended unconfirmed when its full-model budget ran out (the start of the reason).
 pub const BUDGET_SPENT: &str = "full-model budget spent";
+
+/// A final check's verdict: feasible, and every margin ≥ 0.
+fn passes(check: &Outcome) -> bool {
+    check.feasible && check.constraints.iter().all(|&c| c >= 0.0)
+}
 
 /// A round's step when the incumbent failed its final check and the search goes on.
 const CHECK_FAILED: &str = "final check failed: searching on";
@@ -465,13 +470,17 @@ impl MultiFidelity {
         if self.records[k].final_check.is_none() {
             self.records[k].final_check = Some(check.evaluate(&self.records[k].x)?);
         }
-        let o = self.records[k].final_check.as_ref().expect("just run");
-        Ok(o.feasible && o.constraints.iter().all(|&c| c >= 0.0))
+        Ok(passes(
+            self.records[k].final_check.as_ref().expect("just run"),
+        ))
     }
 
     /// What failed in record `k`'s final check, if it ran and failed.
     fn check_failure(&self, models: &Models, k: usize) -> Option<String> {
-        let check = self.records[k].final_check.as_ref()?;
+        let check = self.records[k]
+            .final_check
+            .as_ref()
+            .filter(|c| !passes(c))?;
         let names = models
             .final_check
             .as_ref()
@@ -483,12 +492,24 @@ impl MultiFidelity {
             .filter(|(_, m)| **m < 0.0)
             .map(|(n, m)| format!("{n} margin {m:.2}"))
             .collect();
-        (!failed.is_empty() || !check.feasible).then(|| {
-            format!(
-                "the final check failed on the full model at run {k}: {}",
-                failed.join(", ")
-            )
+        Some(format!(
+            "the final check failed on the full model at run {k}: {}",
+            failed.join(", ")
+        ))
+    }
+
+    /// `reason` for ending unconfirmed at record `k`, with what failed in its final check.
+    fn unconfirmed(&self, models: &Models, k: usize, reason: &str) -> Ending {
+        Ending::Unconfirmed(match self.check_failure(models, k) {
+            Some(f) => format!("{reason} ({f})"),
+            None => reason.into(),
         })
+    }
+
+    /// True when the budget still holds `extra` runs, a round (n gradient runs and a proposal)
+    /// and a final check.
+    fn holds_round(&self, extra: usize) -> bool {
+        self.full_evaluations() + extra + self.settings.lower.len() + 2 <= self.settings.full_budget
     }
 
     /// Ends the search at the incumbent, confirmed (`why`), if the final check passes. If it
@@ -502,8 +523,7 @@ impl MultiFidelity {
             self.validated_by = by;
             return Ok(Some(Ending::Confirmed(why.into())));
         }
-        let n = self.settings.lower.len();
-        if self.full_evaluations() + n + 2 <= self.settings.full_budget {
+        if self.holds_round(0) {
             return Ok(None);
         }
         let failure = self.check_failure(models, k).unwrap_or_default();
@@ -592,16 +612,15 @@ impl MultiFidelity {
     ) -> Result<Run> {
         let n = self.settings.lower.len();
         let tol = self.settings.tolerance;
-        // A round needs n gradient runs, a proposal and a final check.
-        if self.full_evaluations() + n + 2 > self.settings.full_budget {
-            let end = match self.check_failure(models, c) {
-                _ if self.records[c].confirmed(tol) => self.finish(
+        if !self.holds_round(0) {
+            let end = if self.records[c].confirmed(tol) {
+                self.finish(
                     models,
                     "full-model budget spent at a confirmed incumbent",
                     Some(c),
-                )?,
-                Some(failure) => Some(Ending::Unconfirmed(format!("{BUDGET_SPENT}: {failure}"))),
-                None => Some(Ending::Unconfirmed(BUDGET_SPENT.into())),
+                )?
+            } else {
+                Some(self.unconfirmed(models, c, BUDGET_SPENT))
             };
             self.log_round_as(c, "", end, None, 0);
             return Ok(Run::Ended);
@@ -640,29 +659,26 @@ impl MultiFidelity {
         // surrogate has in the rounds (stability, reversal) must hold at it on the corrected
         // surrogate, or else on the full model: the final check decides them for the best such
         // run, once, if the budget also holds the check.
-        let full_merit = |k: usize| self.merit(&self.records[k].outcome());
-        let mut better: Vec<usize> = steps
+        let at_c = self.merit(&self.records[c].outcome());
+        // (run, its merit, whether the corrected surrogate clears its own margins there), best
+        // first.
+        let mut better: Vec<(usize, f64, bool)> = steps
             .iter()
-            .copied()
-            .filter(|&k| self.records[k].outcome().feasible && full_merit(k) < full_merit(c))
-            .collect();
-        better.sort_by(|&a, &b| full_merit(a).total_cmp(&full_merit(b)));
-        let left = self.settings.full_budget as isize - self.full_evaluations() as isize;
-        let rounds_left = |extra: usize| (extra + n + 2) as isize <= left;
-        let cleared: Vec<bool> = better
-            .iter()
-            .map(|&k| {
+            .filter_map(|&k| {
                 let r = &self.records[k];
-                correction.apply(&r.u, &r.cheap).feasible
+                let o = r.outcome();
+                let m = self.merit(&o);
+                (o.feasible && m < at_c).then(|| (k, m, correction.apply(&r.u, &r.cheap).feasible))
             })
             .collect();
+        better.sort_by(|a, b| a.1.total_cmp(&b.1));
         let mut adopt = None;
-        if let Some(&k) = better.first()
-            && rounds_left(0)
+        if let Some(&(k, _, cleared)) = better.first()
+            && self.holds_round(0)
         {
-            if cleared[0] {
+            if cleared {
                 adopt = Some((k, "moved to a gradient run"));
-            } else if models.final_check.is_some() && rounds_left(1) {
+            } else if models.final_check.is_some() && self.holds_round(1) {
                 let passed = self.final_check(models, k)?;
                 self.save(file)?;
                 if passed {
@@ -670,9 +686,10 @@ impl MultiFidelity {
                 }
             }
             if adopt.is_none() {
-                adopt = (0..better.len())
-                    .find(|&i| cleared[i])
-                    .map(|i| (better[i], "moved to a gradient run"));
+                adopt = better
+                    .iter()
+                    .find(|b| b.2)
+                    .map(|b| (b.0, "moved to a gradient run"));
             }
         }
         if let Some((k, step)) = adopt {
@@ -693,13 +710,8 @@ impl MultiFidelity {
                 (end, CHECK_FAILED)
             } else {
                 self.radius *= 0.5;
-                let end = (self.radius < self.settings.min_radius).then(|| {
-                    let failure = self.check_failure(models, c);
-                    Ending::Unconfirmed(format!(
-                        "no feasible point on the full model{}",
-                        failure.map(|f| format!(" ({f})")).unwrap_or_default()
-                    ))
-                });
+                let end = (self.radius < self.settings.min_radius)
+                    .then(|| self.unconfirmed(models, c, "no feasible point on the full model"));
                 (end, "stationary")
             };
             self.log_round_as(c, label, end, None, cheap_evaluations);
@@ -761,10 +773,7 @@ impl MultiFidelity {
                 )?
                 .unwrap_or_else(|| Ending::Unconfirmed(collapsed.into()))
             } else {
-                Ending::Unconfirmed(match self.check_failure(models, incumbent) {
-                    Some(f) => format!("{collapsed} ({f})"),
-                    None => collapsed.into(),
-                })
+                self.unconfirmed(models, incumbent, collapsed)
             })
         } else {
             None

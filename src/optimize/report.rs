@@ -19,9 +19,8 @@ pub fn margins(names: &[String], r: &Record) -> serde_json::Map<String, Value> {
 /// What the problem maximizes, in words.
 pub fn goal_name(problem: &SwimmerProblem) -> &'static str {
     match problem.goal {
-        Goal::Blpc => "blpc",
-        Goal::EitherWay => "|blpc|",
         Goal::SpeedMmPerS => "the speed in mm/s",
+        _ => objective_label(problem),
     }
 }
 
