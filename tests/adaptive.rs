@@ -146,3 +146,70 @@ fn error_control_rescues_a_run_that_diverges_at_fixed_steps() {
         assert!((a / b - 1.0).abs() < 0.03, "{design}: blpc {a} against {b}");
     }
 }
+
+/// Newton stops on the contraction it measured (Hairer & Wanner's η, from the last step on a
+/// step's first update), which costs no accuracy: at the default tolerances blpc equals the one
+/// solved to round-off within 1e-5 relative, at about one Newton iteration a step where the tight
+/// solve needs two or three. Seen: the carangiform on the surrogate (10 cycles) 0.0136432296
+/// against 0.0136432372 at 1.02 iterations a step (3.02 tight); the drag-induced film on the
+/// full model (2 cycles) 0.03065133 against 0.03065141 at 1.37 (2.73 tight).
+#[test]
+fn newton_stopped_on_its_contraction_matches_the_tight_solve() {
+    let check = |full: bool, design: &str, tight: &str, cycles: usize| {
+        let run = |sets: &[&str]| {
+            let d = common::design(design, &[]);
+            let opts = RunOptions {
+                cycles,
+                ..Default::default()
+            };
+            if full {
+                let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+                let model = FullModel::load(Some(&common::repo("designs/x.toml")), &sets).unwrap();
+                model.simulate(&d, &opts).unwrap()
+            } else {
+                common::surrogate(sets).simulate(&d, &opts).unwrap()
+            }
+        };
+        let (default, exact) = (run(&[]), run(&[tight]));
+        let (a, b) = (default.metrics.blpc, exact.metrics.blpc);
+        assert!((a / b - 1.0).abs() < 1e-5, "{design}: blpc {a} against {b}");
+        let (n, m) = (default.mean_newton_iterations, exact.mean_newton_iterations);
+        assert!(
+            n < 0.6 * m,
+            "{design}: {n} Newton iterations a step against {m}"
+        );
+    };
+    check(false, "designs/carangiform.toml", "newton_tol=1e-12", 10);
+    check(
+        true,
+        "designs/drag-induced.toml",
+        "swim_newton_tol=1e-11",
+        2,
+    );
+}
+
+/// The predictor is the quadratic through the last three states, so the drag (surrogate) or
+/// mobility (full model) frozen there is off by O(h³) instead of O(h²): on the carangiform
+/// (surrogate, 40 cycles) blpc at the default 100 steps a cycle is within 0.15 % of its
+/// converged value (1,600 steps). Seen: 0.013643 against 0.013632, 0.086 % (0.35 % with the
+/// linear predictor).
+#[test]
+fn blpc_at_the_default_step_is_within_0_15_percent_of_converged() {
+    let d = common::design("designs/carangiform.toml", &[]);
+    let run = |sets: &[&str]| {
+        let opts = RunOptions {
+            cycles: 40,
+            ..Default::default()
+        };
+        common::surrogate(sets)
+            .simulate(&d, &opts)
+            .unwrap()
+            .metrics
+            .blpc
+    };
+    let (default, fine) = (run(&[]), run(&["steps_per_cycle=1600"]));
+    assert!(
+        (default / fine - 1.0).abs() < 1.5e-3,
+        "blpc {default} against {fine}"
+    );
+}

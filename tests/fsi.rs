@@ -75,8 +75,9 @@ fn blpc_converges_in_the_time_step() {
 /// A rigid-ish symmetric strip spun in its own plane by a field rotating about its normal is
 /// driven by a pure couple: it turns but does not translate (|Δcentroid| < 1e-9 L per cycle),
 /// as the non-chiral resistance of src/stokes requires. The drift is bounded by the solver:
-/// each step's inexact Newton leaves about krylov_tol × swim_newton_tol × L, so the linear
-/// solves are tightened to 1e-6 (the default 1e-3 leaves 6e-9 L over the 40 steps).
+/// each step's inexact Newton leaves about krylov_tol × its last update, so the linear solves
+/// are tightened to 1e-6 (the default 1e-3 leaves 6e-9 L over the 40 steps) and Newton to
+/// 1e-11 L (at the default 1e-7 L a step may stop after one update: 2.8e-9 L).
 #[test]
 fn symmetric_strip_under_a_pure_couple_does_not_translate() {
     let d = common::design(
@@ -93,6 +94,7 @@ fn symmetric_strip_under_a_pure_couple_does_not_translate() {
         "element_size_over_l=0.05",
         "steps_per_cycle=40",
         "krylov_tol=1e-6",
+        "swim_newton_tol=1e-11",
     ]);
     let out = model
         .simulate(

@@ -97,6 +97,8 @@ pub struct FsiStepper<'a> {
     steps: StepHistory,
     /// Local error estimate of the last step relative to L, if it had two steps of history.
     pub error_estimate: Option<f64>,
+    /// Newton's contraction η = θ/(1 − θ) at the last iteration that measured one.
+    eta: Option<f64>,
     /// The dense mobility M (nodal Stokeslets) or the transpose of the film's collocation
     /// matrix ([`FsiStepper::mobility`] reads either as M).
     mobility: Mat<f64>,
@@ -137,6 +139,7 @@ impl<'a> FsiStepper<'a> {
             prev2: x0.clone(),
             steps: StepHistory::default(),
             error_estimate: None,
+            eta: None,
             mobility: Mat::zeros(3 * n, 3 * n),
             single: Mat::zeros(3 * n, 3 * n),
             pre: Preconditioner::new(n, opts.par),
@@ -209,24 +212,32 @@ impl<'a> FsiStepper<'a> {
     /// Advances by `dt` [s] to the field `b` [T] at the new time.
     pub fn step(&mut self, dt: f64, b: &Vector3<f64>) -> Result<(), StepFailure> {
         let (alpha, c0) = bdf2::coefficients(dt, self.steps.last);
-        let mut w = self.steps.last.map_or(0.0, |h1| dt / h1);
-        if let Some(c) = self.contact.as_ref().filter(|_| w > 0.0) {
-            let dx: Vec<_> = self
-                .x
-                .iter()
-                .zip(&self.prev)
-                .map(|(x, q)| w * (x - q))
-                .collect();
-            w *= c.admissible_fraction(&self.x, &dx);
-        }
-        for ((y, xh), (x, q)) in self
+        // Predictor: the quadratic through the last three states (the line through two after
+        // a start), shortened so that no contact pair jumps its gap. Newton starts from it and
+        // the mobility is evaluated there.
+        let [l0, l1, l2] = match (self.steps.last, self.steps.before) {
+            (Some(h1), Some(h2)) => bdf2::milne(dt, h1, h2).0,
+            (Some(h1), None) => [1.0 + dt / h1, -dt / h1, 0.0],
+            _ => [1.0, 0.0, 0.0],
+        };
+        for (k, ((y, xh), (x, q))) in self
             .y
             .iter_mut()
             .zip(&mut self.xhat)
             .zip(self.x.iter().zip(&self.prev))
+            .enumerate()
         {
-            *y = x + w * (x - q);
+            *y = x * l0 + q * l1 + self.prev2[k] * l2;
             *xh = x + (c0 / alpha) * (x - q);
+        }
+        if let Some(c) = self.contact.as_ref().filter(|_| self.steps.last.is_some()) {
+            let dx: Vec<_> = self.y.iter().zip(&self.x).map(|(y, x)| y - x).collect();
+            let f = c.admissible_fraction(&self.x, &dx);
+            if f < 1.0 {
+                for ((y, x), d) in self.y.iter_mut().zip(&self.x).zip(&dx) {
+                    *y = x + d * f;
+                }
+            }
         }
         match &self.film {
             Some(film) => {
@@ -296,16 +307,20 @@ impl<'a> FsiStepper<'a> {
             if !step.is_finite() {
                 return Err(StepFailure::NonFinite);
             }
-            // Converged when the step, or the error it leaves behind under the observed
-            // contraction θ (θ/(1 − θ) × step, Hairer & Wanner 1996, §IV.8), is below tol.
-            let theta = step / last;
-            let remaining = if theta < 1.0 {
-                step * theta / (1.0 - theta)
+            // Converged when the step, or the error it leaves behind under the contraction
+            // η = θ/(1 − θ) (η × step), is below tol (Hairer & Wanner 1996, §IV.8). θ is the
+            // ratio of this step to the last; on the first iteration η is the last one
+            // measured, to the power 0.8 (their safeguard).
+            let remaining = if it == 0 {
+                self.eta
+                    .map_or(step, |e| e.max(f64::EPSILON).powf(0.8) * step)
             } else {
-                step
+                let theta = step / last;
+                self.eta = (theta < 1.0).then(|| theta / (1.0 - theta));
+                self.eta.map_or(step, |e| e * step)
             };
             last = step;
-            if !shortened && (step < tol || (it > 0 && remaining < tol)) {
+            if !shortened && remaining.min(step) < tol {
                 self.error_estimate = self.milne(dt);
                 // Rotate the buffers: prev → prev2, x → prev, y → x (no allocation).
                 std::mem::swap(&mut self.prev2, &mut self.prev);

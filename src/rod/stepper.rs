@@ -73,6 +73,8 @@ pub struct Stepper<'a> {
     ref_load: (f64, f64),
     /// Largest position and rotation components of the last Newton update.
     last_update: (f64, f64),
+    /// Newton's contraction η = θ/(1 − θ) at the last iteration that measured one.
+    eta: Option<f64>,
     /// The self-contact barrier between the centreline nodes.
     contact: Option<SelfContact>,
 }
@@ -122,6 +124,7 @@ impl<'a> Stepper<'a> {
             last_iterations: 0,
             fluid_force: (Vector3::zeros(), Vector3::zeros()),
             last_update: (f64::INFINITY, f64::INFINITY),
+            eta: None,
             contact: None,
             ref_load: {
                 let ei = body
@@ -187,27 +190,42 @@ impl<'a> Stepper<'a> {
         let (c1, c0) = bdf2::coefficients(dt, h1);
         let scheme = Scheme { c1, c0 };
         let qn = self.state.clone();
-        // Predictor: constant-rate extrapolation (or the current state without history).
-        let mut q = match (&self.history.prev, h1) {
-            (Some(p), Some(h1)) => {
-                let mut w = dt / h1;
+        // Predictor: the quadratic through the last three states (frames in the chart
+        // R ↦ log(R R_nᵀ), as in `milne`), the line through two after a start, or the current
+        // state; shortened so that no contact pair jumps its gap. The drag is frozen there.
+        let h = &self.history;
+        let mut q = match (
+            &h.prev,
+            h1,
+            h.steps.before.filter(|_| !h.prev2_x.is_empty()),
+        ) {
+            (Some(p), Some(h1), h2) => {
+                let ([l0, l1, l2], quadratic) = match h2 {
+                    Some(h2) => (bdf2::milne(dt, h1, h2).0, true),
+                    None => ([1.0 + dt / h1, -dt / h1, 0.0], false),
+                };
+                let mut dx: Vec<_> = (0..qn.x.len())
+                    .map(|i| {
+                        let pp = if quadratic { h.prev2_x[i] } else { p.x[i] };
+                        qn.x[i] * (l0 - 1.0) + p.x[i] * l1 + pp * l2
+                    })
+                    .collect();
+                let mut turn: Vec<_> = h
+                    .rot_step
+                    .iter()
+                    .zip(&h.rot_step2)
+                    .map(|(d1, d2)| match quadratic {
+                        true => -d1 * l1 + log(&(exp(&-d2) * exp(&-d1))) * l2,
+                        false => -d1 * l1,
+                    })
+                    .collect();
                 if let Some(c) = &self.contact {
-                    let dx: Vec<_> = qn.x.iter().zip(&p.x).map(|(a, b)| (a - b) * w).collect();
-                    w *= c.admissible_fraction(&qn.x, &dx);
+                    let f = c.admissible_fraction(&qn.x, &dx);
+                    dx.iter_mut().chain(turn.iter_mut()).for_each(|d| *d *= f);
                 }
                 RodState {
-                    x: qn
-                        .x
-                        .iter()
-                        .zip(&p.x)
-                        .map(|(a, b)| a + (a - b) * w)
-                        .collect(),
-                    r: qn
-                        .r
-                        .iter()
-                        .zip(&self.history.rot_step)
-                        .map(|(r, d)| exp(&(d * w)) * r)
-                        .collect(),
+                    x: qn.x.iter().zip(&dx).map(|(a, d)| a + d).collect(),
+                    r: qn.r.iter().zip(&turn).map(|(r, t)| exp(t) * r).collect(),
                 }
             }
             _ => qn.clone(),
@@ -233,6 +251,7 @@ impl<'a> Stepper<'a> {
         let nn = q.x.len();
         let tol_x = self.newton_tol * self.body.length;
         let mut prev_res = f64::INFINITY;
+        let mut prev_update = f64::INFINITY;
         for it in 0..self.max_iter {
             self.asm.conservative(self.body, &q, b);
             if let Some(c) = &self.contact
@@ -286,7 +305,20 @@ impl<'a> Stepper<'a> {
                 .map(|d| d.amax())
                 .fold(0.0, f64::max);
             self.last_update = (dx, dr);
-            if !shortened && dx < tol_x && dr < self.newton_tol {
+            // The update relative to the tolerances, and the error it leaves behind under the
+            // contraction η (η × update; on the first iteration the last η measured, to the
+            // power 0.8: Hairer & Wanner 1996, §IV.8).
+            let update = (dx / tol_x).max(dr / self.newton_tol);
+            let remaining = if it == 0 {
+                self.eta
+                    .map_or(update, |e| e.max(f64::EPSILON).powf(0.8) * update)
+            } else {
+                let theta = update / prev_update;
+                self.eta = (theta < 1.0).then(|| theta / (1.0 - theta));
+                self.eta.map_or(update, |e| e * update)
+            };
+            prev_update = update;
+            if !shortened && remaining.min(update) < 1.0 {
                 self.accept(q, qn, prev_x.as_deref(), scheme, dt, it + 1);
                 return Ok(());
             }
