@@ -50,8 +50,10 @@ fn pair(model: &dyn Simulator, a: &Design, b: &Design, cycles: usize) -> (SimOut
 
 /// Delayed by half a period, the perfect symmetric reading moves as the mirror image of the
 /// undelayed run on both models: along x equal and opposite, along z the same, at every step
-/// (surrogate) and every cycle (full model), within 1e-9 L̄ (the Newton tolerance; seen 1e-16
-/// and 1e-13).
+/// (surrogate) and every cycle (full model), within 1e-9 L̄ (seen 1e-16 and 1e-13). The
+/// symmetry is the equations', so each step is solved well below that: the surrogate's Newton
+/// tolerance is 1e-9, the full model's is tightened to 1e-11 L (at its default 1e-7 L a step
+/// may stop after one update, and the two runs then differ by 2e-8 L).
 #[test]
 fn half_period_delay_mirrors_the_motion_on_both_models() {
     let mut rod = common::surrogate(&[]);
@@ -66,7 +68,7 @@ fn half_period_delay_mirrors_the_motion_on_both_models() {
     }
     let mut full = FullModel::load(
         Some(&common::repo("designs/x.toml")),
-        &["steps_per_cycle=50".into()],
+        &["steps_per_cycle=50".into(), "swim_newton_tol=1e-11".into()],
     )
     .unwrap();
     full.imperfection = Imperfection::none();
