@@ -398,3 +398,32 @@ fn flow_writes_planes_maps_and_rates() {
         &["--model", "full"],
     );
 }
+
+/// A reversal whose run ends before a cycle on each side is complete (here the quarter-turn
+/// anguilliform coils into contact while it is turned over) says so, with the status, and
+/// prints no NaN.
+#[test]
+fn reverse_that_ends_early_says_why_without_nan() {
+    let out = magswim(&[
+        "reverse",
+        "designs/anguilliform.toml",
+        "--mn",
+        "150",
+        "--fn",
+        "5",
+        "--protocol",
+        "turn-over",
+        "--at-cycle",
+        "3",
+        "--cycles",
+        "8",
+        "--set",
+        "magnetization.turns=0.25",
+        "--set",
+        "magnetization.phase_deg=0",
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}");
+    assert!(text.contains("ended in self_contact"), "{text}");
+    assert!(!text.contains("NaN"), "{text}");
+}

@@ -51,13 +51,26 @@ pub fn run(args: &ReverseArgs) -> Result<()> {
     summary["design"] = design_label(&args.common.design).into();
     summary["model"] = model.name().into();
     finish(None, &summary, args.common.json, || {
+        let (before, after) = (r.before_blpc, r.after_blpc);
+        if !(before.is_finite() && after.is_finite()) {
+            // The run ended (self-contact, divergence) before a cycle on each side was done.
+            return format!(
+                "{} on the {}: the run ended in {} before a cycle on each side of the reversal at \
+                 cycle {} was complete (per-cycle blpc {:?})",
+                design.name,
+                model.name(),
+                r.status,
+                r.at_cycle,
+                r.per_cycle_blpc
+            );
+        }
         format!(
             "{} on the {}: blpc {:.4} before the reversal at cycle {}, {:.4} after; {} (completeness {:.2}{})",
             design.name,
             model.name(),
-            r.before_blpc,
+            before,
             r.at_cycle,
-            r.after_blpc,
+            after,
             if r.reverses {
                 "reverses"
             } else {
