@@ -17,4 +17,15 @@ impl<const N: usize> Local<N> {
             hess: [[Matrix3::zeros(); N]; N],
         }
     }
+
+    /// Adds another term over the same nodes.
+    pub fn add(&mut self, other: &Local<N>) {
+        self.energy += other.energy;
+        for a in 0..N {
+            self.grad[a] += other.grad[a];
+            for b in 0..N {
+                self.hess[a][b] += other.hess[a][b];
+            }
+        }
+    }
 }

@@ -38,6 +38,18 @@ pub fn map<T: Sync, R: Send>(items: &[T], par: Par, f: impl Fn(&T, Par) -> R + S
     }
 }
 
+/// `f(k)` for k in 0..n into `out`, in order and reusing its allocation: in parallel when `par`
+/// is parallel, else one after another. `f` must not start parallel work of its own.
+pub fn map_into<R: Send>(n: usize, par: Par, f: impl Fn(usize) -> R + Sync, out: &mut Vec<R>) {
+    match kernel(par) {
+        Par::Seq => {
+            out.clear();
+            out.extend((0..n).map(f));
+        }
+        _ => (0..n).into_par_iter().map(&f).collect_into_vec(out),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -2,7 +2,7 @@
 //! unknowns, and the linear solve with clamped nodes (faer sparse LU, pattern analysed once).
 use crate::numerics::dense::Real;
 use crate::numerics::local::Local;
-use crate::numerics::parallel::{Par, all_threads, kernel};
+use crate::numerics::parallel::{self, Par, all_threads, kernel};
 use crate::numerics::sparse::{SolveError, SparseLu};
 use crate::shell::element::{self, ShellMaterial};
 use crate::shell::mesh::ShellMesh;
@@ -33,6 +33,10 @@ pub enum Bending {
 type PatchElement =
     fn(&[Vector3<f64>; 6], &[Vector3<f64>; 6], [bool; 3], &ShellMaterial) -> Local<6>;
 
+/// The fold stiffness K (U = ½ δθᵀ K δθ) of a patch element from its reference nodes, which
+/// edges are interior, and the material.
+type PatchStiffness = fn(&[Vector3<f64>; 6], [bool; 3], &ShellMaterial) -> [[f64; 3]; 3];
+
 impl Bending {
     /// The per-triangle patch element of this formulation (none for hinges).
     fn patch_element(self) -> Option<PatchElement> {
@@ -42,6 +46,22 @@ impl Bending {
             Bending::Hinge => None,
         }
     }
+
+    /// The fold stiffness of the patch element (none for hinges).
+    fn patch_stiffness(self) -> Option<PatchStiffness> {
+        match self {
+            Bending::ShapeOperator => Some(element::shape_operator_stiffness),
+            Bending::Fitted => Some(element::fitted_stiffness),
+            Bending::Hinge => None,
+        }
+    }
+}
+
+/// The reference-only part of the patch elements, kept between assemblies: each patch's fold
+/// stiffness for the formulation and material it was computed for.
+struct FoldStiffness {
+    key: (Bending, ShellMaterial),
+    k: Vec<[[f64; 3]; 3]>,
 }
 
 /// Where a dense matrix with 3N columns keeps column 3i + p (component p of node i).
@@ -63,6 +83,14 @@ pub struct ShellAssembly {
     patches: Vec<([usize; 6], [bool; 3])>,
     /// The same slots for every triangle patch, 6 × 6.
     patch_slots: Vec<[usize; 36]>,
+    /// Per patch edge: the mesh hinge it is, and whether the patch sees it as [b, a, d, c]
+    /// (its own hinge [v_{i+1}, v_{i+2}, v_i, o_i]) rather than [a, b, c, d].
+    patch_hinges: Vec<[Option<(usize, bool)>; 3]>,
+    /// Reference dihedral angle of every hinge.
+    hinge_angles: Vec<f64>,
+    /// The dihedral angles of the last assembly, one per hinge (kept to reuse the allocation).
+    dihedrals: Vec<Local<4>>,
+    fold_stiffness: Option<FoldStiffness>,
     /// Bending formulation.
     pub bending: Bending,
     /// Parallelism of the bending terms and of [`ShellAssembly::dense_times_hess`] (default:
@@ -70,6 +98,8 @@ pub struct ShellAssembly {
     pub par: Par,
     /// The bending terms of the last assembly, one per patch (kept to reuse the allocation).
     bending_terms: Vec<Local<6>>,
+    /// The membrane and magnetic terms of the last assembly, one per triangle (likewise).
+    triangle_terms: Vec<Local<3>>,
     pairs: Vec<(usize, usize)>,
     /// For each block column j: the slots (i, j) in it, with their row block i.
     columns: Vec<Vec<(usize, usize)>>,
@@ -137,6 +167,30 @@ impl ShellAssembly {
                 )
             })
             .collect();
+        let hinge_index: HashMap<(usize, usize), usize> = mesh
+            .hinges
+            .iter()
+            .enumerate()
+            .map(|(k, h)| ((h[0], h[1]), k))
+            .collect();
+        let patch_hinges = mesh
+            .triangles
+            .iter()
+            .map(|t| {
+                std::array::from_fn(|i| {
+                    let (a, b) = (t[(i + 1) % 3], t[(i + 2) % 3]);
+                    hinge_index
+                        .get(&(a, b))
+                        .map(|&k| (k, false))
+                        .or_else(|| hinge_index.get(&(b, a)).map(|&k| (k, true)))
+                })
+            })
+            .collect();
+        let hinge_angles = mesh
+            .hinges
+            .iter()
+            .map(|h| element::dihedral_angle(&h.map(|i| mesh.nodes[i])))
+            .collect();
         let patch_slots: Vec<[usize; 36]> = patches
             .iter()
             .map(|(p, _)| std::array::from_fn(|k| slot(p[k / 6], p[k % 6])))
@@ -165,9 +219,14 @@ impl ShellAssembly {
             hinge_slots,
             patches,
             patch_slots,
+            patch_hinges,
+            hinge_angles,
+            dihedrals: Vec::new(),
+            fold_stiffness: None,
             bending: Bending::Fitted,
             par: all_threads(),
             bending_terms: Vec::new(),
+            triangle_terms: Vec::new(),
             grad: vec![Vector3::zeros(); n],
             hess: vec![Matrix3::zeros(); pairs.len()],
             values: vec![0.0; entries.len()],
@@ -203,48 +262,73 @@ impl ShellAssembly {
         self.grad.iter_mut().for_each(|g| *g = Vector3::zeros());
         self.hess.iter_mut().for_each(|h| *h = Matrix3::zeros());
         self.extra.clear();
-        for (t, tri) in mesh.triangles.iter().enumerate() {
+        // Membrane and magnetic terms of each triangle (in parallel), then added in order.
+        let triangle = |t: usize| {
+            let tri = &mesh.triangles[t];
             let x0 = tri.map(|i| mesh.nodes[i]);
             let xt = tri.map(|i| x[i]);
-            let slots = self.tri_slots[t];
-            let mt = mat.stiffer(mesh.stiffness[t]);
-            self.add(*tri, &slots, &element::membrane(&x0, &xt, &mt));
+            let mut local = element::membrane(&x0, &xt, &mat.stiffer(mesh.stiffness[t]));
             let m = mesh.magnetization[t];
             if m.norm_squared() > 0.0 {
-                self.add(
-                    *tri,
-                    &slots,
-                    &element::magnetic(&x0, &xt, &m, mesh.thickness, b),
-                );
+                local.add(&element::magnetic(&x0, &xt, &m, mesh.thickness, b));
             }
+            local
+        };
+        let mut terms = std::mem::take(&mut self.triangle_terms);
+        parallel::map_into(mesh.triangles.len(), self.par, triangle, &mut terms);
+        for (t, term) in terms.iter().enumerate() {
+            let slots = self.tri_slots[t];
+            self.add(mesh.triangles[t], &slots, term);
         }
-        match self.bending.patch_element() {
-            Some(element_fn) => {
-                let patch = |k: usize| {
-                    let (p, interior) = self.patches[k];
-                    element_fn(
-                        &p.map(|i| mesh.nodes[i]),
-                        &p.map(|i| x[i]),
-                        interior,
-                        &mat.stiffer(mesh.stiffness[k]),
-                    )
-                };
-                let mut terms = std::mem::take(&mut self.bending_terms);
-                match kernel(self.par) {
-                    Par::Seq => {
-                        terms.clear();
-                        terms.extend((0..self.patches.len()).map(patch));
-                    }
-                    _ => (0..self.patches.len())
-                        .into_par_iter()
-                        .map(patch)
-                        .collect_into_vec(&mut terms),
+        self.triangle_terms = terms;
+        match self.bending.patch_stiffness() {
+            Some(stiffness) => {
+                // Each hinge's dihedral angle once (both its triangles use it), then each
+                // patch's fold energy over its reference-only stiffness.
+                let key = (self.bending, *mat);
+                if self.fold_stiffness.as_ref().is_none_or(|f| f.key != key) {
+                    let k = self
+                        .patches
+                        .iter()
+                        .zip(&mesh.stiffness)
+                        .map(|((p, interior), &factor)| {
+                            stiffness(&p.map(|i| mesh.nodes[i]), *interior, &mat.stiffer(factor))
+                        })
+                        .collect();
+                    self.fold_stiffness = Some(FoldStiffness { key, k });
                 }
+                let hinge = |k: usize| element::dihedral(&mesh.hinges[k].map(|i| x[i]));
+                let mut dihedrals = std::mem::take(&mut self.dihedrals);
+                let mut terms = std::mem::take(&mut self.bending_terms);
+                parallel::map_into(mesh.hinges.len(), self.par, hinge, &mut dihedrals);
+                let fold_k = &self.fold_stiffness.as_ref().expect("computed above").k;
+                let patch = |t: usize| {
+                    let folds = std::array::from_fn(|i| {
+                        self.patch_hinges[t][i].map(|(h, flipped)| {
+                            let theta = &dihedrals[h];
+                            let own = element::fold_hinge(i);
+                            // The patch's hinge [b, a, d, c] is the mesh's [a, b, c, d] relabelled.
+                            let nodes = if flipped {
+                                [own[1], own[0], own[3], own[2]]
+                            } else {
+                                own
+                            };
+                            element::Fold {
+                                theta,
+                                nodes,
+                                delta: element::fold_angle(theta.energy, self.hinge_angles[h]),
+                            }
+                        })
+                    });
+                    element::fold_energy(&fold_k[t], &folds)
+                };
+                parallel::map_into(self.patches.len(), self.par, patch, &mut terms);
                 for (k, term) in terms.iter().enumerate() {
                     let (p, slots) = (self.patches[k].0, self.patch_slots[k]);
                     self.add(p, &slots, term);
                 }
                 self.bending_terms = terms;
+                self.dihedrals = dihedrals;
             }
             None => {
                 for (k, h) in mesh.hinges.iter().enumerate() {

@@ -28,7 +28,7 @@ use std::f64::consts::{PI, TAU};
 type Blocks<const U: usize> = [[Matrix3<f64>; U]; U];
 
 /// Isotropic linear-elastic film.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ShellMaterial {
     /// Young's modulus E [Pa].
     pub youngs_modulus: f64,
@@ -214,7 +214,7 @@ fn hinge_vectors(p: &[Vector3<f64>; 4]) -> [Vector3<f64>; 3] {
 }
 
 /// Dihedral angle θ ∈ (−π, π] of a hinge [a, b, c, d]; see [`hinge_bending`] for the sign.
-fn dihedral_angle(p: &[Vector3<f64>; 4]) -> f64 {
+pub fn dihedral_angle(p: &[Vector3<f64>; 4]) -> f64 {
     let [e, f, g] = hinge_vectors(p);
     let cos_like = e.dot(&f) * e.dot(&g) - e.norm_squared() * f.dot(&g);
     let sin_like = -e.norm() * e.dot(&f.cross(&g));
@@ -344,6 +344,20 @@ pub fn shape_operator_bending(
     interior: [bool; 3],
     mat: &ShellMaterial,
 ) -> Local<6> {
+    fold_quadratic(
+        x0,
+        x,
+        interior,
+        &shape_operator_stiffness(x0, interior, mat),
+    )
+}
+
+/// K of [`shape_operator_bending`]'s U = ½ δθᵀ K δθ: it depends on the reference only.
+pub fn shape_operator_stiffness(
+    x0: &[Vector3<f64>; 6],
+    interior: [bool; 3],
+    mat: &ShellMaterial,
+) -> [[f64; 3]; 3] {
     let area = 0.5 * (x0[1] - x0[0]).cross(&(x0[2] - x0[0])).norm();
     let normal = (x0[1] - x0[0]).cross(&(x0[2] - x0[0])) / (2.0 * area);
     let mut t = [Vector3::zeros(); 3];
@@ -359,10 +373,17 @@ pub fn shape_operator_bending(
     }
     // U = ½ δθᵀ K δθ with K_ij = A D c_i c_j [(1 − ν)(t_i·t_j)² + ν].
     let (d, nu) = (mat.bending_stiffness(), mat.poisson_ratio);
-    let k: [[f64; 3]; 3] = from_fn(|i| {
-        from_fn(|j| area * d * c[i] * c[j] * ((1.0 - nu) * t[i].dot(&t[j]).powi(2) + nu))
-    });
-    fold_quadratic(x0, x, interior, &k)
+    from_fn(|i| from_fn(|j| area * d * c[i] * c[j] * ((1.0 - nu) * t[i].dot(&t[j]).powi(2) + nu)))
+}
+
+/// The patch nodes of the hinge of edge i, in the order of [`dihedral`]: [v_{i+1}, v_{i+2}, v_i, o_i].
+pub const fn fold_hinge(i: usize) -> [usize; 4] {
+    [(i + 1) % 3, (i + 2) % 3, i, 3 + i]
+}
+
+/// δθ = θ − θ̄ wrapped to [−π, π).
+pub fn fold_angle(theta: f64, theta0: f64) -> f64 {
+    (theta - theta0 + PI).rem_euclid(TAU) - PI
 }
 
 /// U = ½ δθᵀ K δθ over the fold angles δθᵢ = θᵢ − θ̄ᵢ of the interior edges of a 6-node patch
@@ -373,35 +394,47 @@ fn fold_quadratic(
     interior: [bool; 3],
     k: &[[f64; 3]; 3],
 ) -> Local<6> {
-    let hinge = |p: &[Vector3<f64>; 6], i: usize| [p[(i + 1) % 3], p[(i + 2) % 3], p[i], p[3 + i]];
-    let nodes = |i: usize| [(i + 1) % 3, (i + 2) % 3, i, 3 + i];
-    let mut dtheta = [0.0; 3];
-    let mut locals: Vec<Option<Local<4>>> = Vec::with_capacity(3);
-    for i in 0..3 {
-        if !interior[i] {
-            locals.push(None);
-            continue;
-        }
-        let theta0 = dihedral_angle(&hinge(x0, i));
-        let th = dihedral(&hinge(x, i));
-        dtheta[i] = (th.energy - theta0 + PI).rem_euclid(TAU) - PI;
-        locals.push(Some(th));
-    }
+    let hinge = |p: &[Vector3<f64>; 6], i: usize| fold_hinge(i).map(|n| p[n]);
+    let locals: [Option<Local<4>>; 3] = from_fn(|i| interior[i].then(|| dihedral(&hinge(x, i))));
+    let folds: [Option<Fold<'_>>; 3] = from_fn(|i| {
+        locals[i].as_ref().map(|l| Fold {
+            theta: l,
+            nodes: fold_hinge(i),
+            delta: fold_angle(l.energy, dihedral_angle(&hinge(x0, i))),
+        })
+    });
+    fold_energy(k, &folds)
+}
+
+/// One interior edge of a patch for [`fold_energy`]: its dihedral angle θ with gradient and
+/// Hessian over four hinge nodes (a [`dihedral`]), the patch nodes those are, and δθ.
+pub struct Fold<'a> {
+    pub theta: &'a Local<4>,
+    pub nodes: [usize; 4],
+    pub delta: f64,
+}
+
+/// U = ½ δθᵀ K δθ over a patch's folds (`None` for a boundary edge), with gradient and Hessian
+/// over the patch's six nodes: ∇U = Σᵢ (K δθ)ᵢ ∇θᵢ, ∇²U = Σᵢ (K δθ)ᵢ ∇²θᵢ + Σᵢⱼ Kᵢⱼ ∇θᵢ ∇θⱼᵀ.
+pub fn fold_energy(k: &[[f64; 3]; 3], folds: &[Option<Fold<'_>>; 3]) -> Local<6> {
+    let dtheta: [f64; 3] = from_fn(|i| folds[i].as_ref().map_or(0.0, |f| f.delta));
     let kd: [f64; 3] = from_fn(|i| (0..3).map(|j| k[i][j] * dtheta[j]).sum());
     let mut out = Local::<6>::zero();
     out.energy = 0.5 * (0..3).map(|i| kd[i] * dtheta[i]).sum::<f64>();
-    for i in 0..3 {
-        let Some(li) = &locals[i] else { continue };
-        for (a, &na) in nodes(i).iter().enumerate() {
+    for (i, fi) in folds.iter().enumerate() {
+        let Some(fi) = fi else { continue };
+        let li = fi.theta;
+        for (a, &na) in fi.nodes.iter().enumerate() {
             out.grad[na] += li.grad[a] * kd[i];
-            for (b, &nb) in nodes(i).iter().enumerate() {
+            for (b, &nb) in fi.nodes.iter().enumerate() {
                 out.hess[na][nb] += li.hess[a][b] * kd[i];
             }
         }
-        for j in 0..3 {
-            let Some(lj) = &locals[j] else { continue };
-            for (a, &na) in nodes(i).iter().enumerate() {
-                for (b, &nb) in nodes(j).iter().enumerate() {
+        for (j, fj) in folds.iter().enumerate() {
+            let Some(fj) = fj else { continue };
+            let lj = fj.theta;
+            for (a, &na) in fi.nodes.iter().enumerate() {
+                for (b, &nb) in fj.nodes.iter().enumerate() {
                     out.hess[na][nb] += li.grad[a] * lj.grad[b].transpose() * k[i][j];
                 }
             }
@@ -429,6 +462,15 @@ pub fn fitted_bending(
     interior: [bool; 3],
     mat: &ShellMaterial,
 ) -> Local<6> {
+    fold_quadratic(x0, x, interior, &fitted_stiffness(x0, interior, mat))
+}
+
+/// K of [`fitted_bending`]'s U = ½ δθᵀ K δθ: it depends on the reference only.
+pub fn fitted_stiffness(
+    x0: &[Vector3<f64>; 6],
+    interior: [bool; 3],
+    mat: &ShellMaterial,
+) -> [[f64; 3]; 3] {
     let r = Reference::new(&[x0[0], x0[1], x0[2]]);
     let g = &r.shape_grad;
     let (d, nu) = (mat.bending_stiffness(), mat.poisson_ratio);
@@ -474,7 +516,7 @@ pub fn fitted_bending(
         .map_or_else(nalgebra::Matrix3::zeros, |c_inv| {
             c_inv.transpose() * gram * c_inv
         });
-    let k: [[f64; 3]; 3] = from_fn(|i| {
+    from_fn(|i| {
         from_fn(|j| {
             if interior[i] && interior[j] {
                 q[(i, j)] * dist[i] * dist[j]
@@ -482,8 +524,7 @@ pub fn fitted_bending(
                 0.0
             }
         })
-    });
-    fold_quadratic(x0, x, interior, &k)
+    })
 }
 
 /// Hard-magnetic energy U = −V (F M̃)·B [J] of one triangle of thickness `thickness` [m] in the
