@@ -109,6 +109,23 @@ fn bad_overrides_fail_before_anything_runs() {
         &["designs/missing.toml"],
     );
     assert_bad(
+        &["reverse", d, "--turn-cycles", "3"],
+        &out,
+        &["--turn-cycles", "turn-over only"],
+    );
+    assert_bad(
+        &[
+            "reverse",
+            d,
+            "--protocol",
+            "turn-over",
+            "--turn-cycles",
+            "0",
+        ],
+        &out,
+        &["--turn-cycles"],
+    );
+    assert_bad(
         &[
             "optimize",
             d,

@@ -120,7 +120,7 @@ fn reversal_of_the_field() {
         &model,
         &d,
         (4, 8),
-        ReversalProtocol::OnTheFly,
+        (ReversalProtocol::OnTheFly, 1),
         0.005,
         Par::rayon(0),
     )
@@ -136,7 +136,7 @@ fn reversal_of_the_field() {
         &model,
         &f,
         (3, 6),
-        ReversalProtocol::OnTheFly,
+        (ReversalProtocol::OnTheFly, 1),
         0.005,
         Par::rayon(0),
     )
@@ -176,7 +176,8 @@ fn zero_tilt_reproduces_the_steady_run() {
 /// The turn-over protocol's field (src/sim/mod.rs, `Drive`): the design's field up to the
 /// switch; then one period along the film's net moment at the drive's amplitude, one period
 /// turning it by 180° about y at constant magnitude, and then the design's protocol two periods
-/// late (to 1e-15 T).
+/// late (to 1e-15 T); with `turn_over_cycles` = 3 the turn takes three periods at a steady rate
+/// and the protocol resumes four periods late.
 #[test]
 fn turn_over_field_aligns_turns_and_resumes() {
     use magswim::sim::{Drive, net_moment_direction};
@@ -203,6 +204,30 @@ fn turn_over_field_aligns_turns_and_resumes() {
     assert!(close(drive.value(t_rev + 2.0 * period), -m * b0));
     let t = t_rev + 3.3 * period;
     assert!(close(drive.value(t), d.field.value(t - 2.0 * period)));
+    // Turned over in three periods: a quarter of the way round (45°) after 0.75 of one, half
+    // way after 1.5, nearly over just before 3, and the protocol resumes four periods late.
+    let slow = Drive::new(
+        &d,
+        &RunOptions {
+            turn_over_cycles: 3,
+            ..run
+        },
+    );
+    let axis = nalgebra::Vector3::y_axis();
+    let turned = |angle: f64| nalgebra::Rotation3::from_axis_angle(&axis, angle) * m * b0;
+    assert!(close(slow.value(t_rev + 0.5 * period), m * b0));
+    assert!(close(
+        slow.value(t_rev + 1.75 * period),
+        turned(std::f64::consts::FRAC_PI_4)
+    ));
+    assert!(close(
+        slow.value(t_rev + 2.5 * period),
+        turned(std::f64::consts::FRAC_PI_2)
+    ));
+    let nearly = slow.value(t_rev + 3.99 * period);
+    assert!((nearly + m * b0).norm() < 0.02 * b0, "{nearly}");
+    let t = t_rev + 5.3 * period;
+    assert!(close(slow.value(t), d.field.value(t - 4.0 * period)));
     // The one-turn reading has no net moment: nothing to align, and the study says so.
     let one_turn = common::design("designs/anguilliform.toml", &[]);
     assert!(net_moment_direction(&one_turn).is_none());
@@ -211,7 +236,7 @@ fn turn_over_field_aligns_turns_and_resumes() {
         &model,
         &one_turn,
         (2, 6),
-        ReversalProtocol::TurnOver,
+        (ReversalProtocol::TurnOver, 1),
         0.005,
         Par::rayon(0),
     );
@@ -233,7 +258,7 @@ fn anguilliform_reverses_by_turning_over_not_on_the_fly() {
     );
     d.set_mn(60.0).unwrap();
     d.set_fn(5.0).unwrap();
-    let run = |p| reverse(&model, &d, (6, 16), p, 0.005, Par::rayon(0)).unwrap();
+    let run = |p| reverse(&model, &d, (6, 16), (p, 1), 0.005, Par::rayon(0)).unwrap();
     let (fly, turn) = (
         run(ReversalProtocol::OnTheFly),
         run(ReversalProtocol::TurnOver),

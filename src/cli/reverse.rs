@@ -14,7 +14,7 @@ pub struct ReverseArgs {
     /// Cycle at whose start the field is reversed (0-based; at least 1).
     #[arg(long, default_value_t = 3, allow_negative_numbers = true, value_parser = count(1, 1000))]
     pub at_cycle: usize,
-    /// Total cycles (default: twice --at-cycle, and two more for a turn-over).
+    /// Total cycles (default: twice --at-cycle, and --turn-cycles + 1 more for a turn-over).
     #[arg(long, allow_negative_numbers = true, value_parser = count(2, 2000))]
     pub cycles: Option<usize>,
     /// How the field reverses the swimmer: reverse the protocol on the fly, or align the field
@@ -22,11 +22,22 @@ pub struct ReverseArgs {
     /// paper's anguilliform protocol).
     #[arg(long, value_enum, default_value = "on-the-fly")]
     pub protocol: ReversalProtocol,
+    /// Periods the field takes to turn over (--protocol turn-over; default 1). A film that cannot
+    /// follow a turn in one period may follow a slower one.
+    #[arg(long, allow_negative_numbers = true, value_parser = count(1, 100))]
+    pub turn_cycles: Option<usize>,
 }
 
 pub fn run(args: &ReverseArgs) -> Result<()> {
+    if args.turn_cycles.is_some() && args.protocol != ReversalProtocol::TurnOver {
+        bail!(InputError::invalid(
+            "--turn-cycles",
+            "applies to --protocol turn-over only"
+        ));
+    }
+    let turn_cycles = args.turn_cycles.unwrap_or(1);
     let turn = if args.protocol == ReversalProtocol::TurnOver {
-        2
+        turn_cycles + 1
     } else {
         0
     };
@@ -43,7 +54,7 @@ pub fn run(args: &ReverseArgs) -> Result<()> {
         &model,
         &design,
         (args.at_cycle, cycles),
-        args.protocol,
+        (args.protocol, turn_cycles),
         model.thresholds().floppy_blpc,
         crate::numerics::parallel::all_threads(),
     )?;

@@ -179,7 +179,7 @@ impl SwimmerProblem {
                 sim,
                 design,
                 (at, 2 * at),
-                ReversalProtocol::OnTheFly,
+                (ReversalProtocol::OnTheFly, 1),
                 sim.thresholds().floppy_blpc,
                 par,
             )?;

@@ -42,6 +42,8 @@ pub struct RunOptions {
     pub reverse_at_cycle: Option<usize>,
     /// How the field reverses the swimmer.
     pub reversal: ReversalProtocol,
+    /// Periods the field takes to turn over ([`ReversalProtocol::TurnOver`]; at least 1).
+    pub turn_over_cycles: usize,
     /// Parallelism of the run's kernels: all threads for a single run, [`Par::Seq`] for a run
     /// inside a parallel loop ([`crate::numerics::parallel`]).
     pub par: Par,
@@ -56,9 +58,10 @@ pub enum ReversalProtocol {
     OnTheFly,
     /// The paper's protocol for its anguilliform swimmer: the field is held along the film's net
     /// remanent moment for one period, turned over by 180° about y (about z if the moment lies
-    /// along y) in the next, and the design's protocol then resumes, two periods late. The film
-    /// follows the field round and faces the other way; under a field without a preferred
-    /// direction (an oscillation) it then swims back.
+    /// along y) at a steady rate over the next [`RunOptions::turn_over_cycles`] periods, and
+    /// the design's protocol then resumes, that many periods and one late. The film follows the
+    /// field round and faces the other way; under a field without a preferred direction (an
+    /// oscillation) it then swims back.
     TurnOver,
 }
 
@@ -86,6 +89,8 @@ struct TurnOver {
     axis: nalgebra::Unit<Vector3<f64>>,
     field: f64,
     period: f64,
+    /// Periods the turn takes.
+    cycles: f64,
 }
 
 /// The field a run applies: the design's protocol, reversed from
@@ -113,6 +118,7 @@ impl Drive {
                 axis,
                 field: design.field.amplitude_mt * 1e-3,
                 period: design.period(),
+                cycles: run.turn_over_cycles.max(1) as f64,
             }
         });
         Drive {
@@ -136,11 +142,11 @@ impl Drive {
         let tau = (t - self.switch_at) / turn.period;
         if tau <= 1.0 {
             turn.moment * turn.field
-        } else if tau <= 2.0 {
-            let r = Rotation3::from_axis_angle(&turn.axis, std::f64::consts::PI * (tau - 1.0));
-            r * turn.moment * turn.field
+        } else if tau <= 1.0 + turn.cycles {
+            let angle = std::f64::consts::PI * (tau - 1.0) / turn.cycles;
+            Rotation3::from_axis_angle(&turn.axis, angle) * turn.moment * turn.field
         } else {
-            self.forward.value(t - 2.0 * turn.period)
+            self.forward.value(t - (1.0 + turn.cycles) * turn.period)
         }
     }
 }
@@ -154,6 +160,7 @@ impl Default for RunOptions {
             flow_at_end: false,
             reverse_at_cycle: None,
             reversal: ReversalProtocol::OnTheFly,
+            turn_over_cycles: 1,
             flow_frames: None,
             par: all_threads(),
         }

@@ -28,14 +28,14 @@ pub struct Reversal {
 }
 
 /// Runs `cycles` cycles reversed by `protocol` from cycle `at_cycle` on (0-based; at least one
-/// cycle on each side; the turn-over takes the first two after it), and reads the reversal off
-/// the per-cycle blpc; `floppy_blpc` is the speed below which the swimmer counts as stopped.
-/// The run's kernels use `par`. A turn-over needs a net moment to align.
+/// cycle on each side; a turn-over takes the first `turn_cycles` + 1 after it), and reads the
+/// reversal off the per-cycle blpc; `floppy_blpc` is the speed below which the swimmer counts
+/// as stopped. The run's kernels use `par`. A turn-over needs a net moment to align.
 pub fn reverse(
     model: &dyn Simulator,
     design: &Design,
     (at_cycle, cycles): (usize, usize),
-    protocol: ReversalProtocol,
+    (protocol, turn_cycles): (ReversalProtocol, usize),
     floppy_blpc: f64,
     par: Par,
 ) -> Result<Reversal, SimError> {
@@ -49,6 +49,7 @@ pub fn reverse(
         cycles,
         reverse_at_cycle: Some(at_cycle),
         reversal: protocol,
+        turn_over_cycles: turn_cycles,
         par,
         ..Default::default()
     };

@@ -217,7 +217,7 @@ fn behaviour_row(
         &sim,
         &design,
         (4, 8),
-        ReversalProtocol::OnTheFly,
+        (ReversalProtocol::OnTheFly, 1),
         sim.thresholds().floppy_blpc,
         all_threads(),
     )?;
