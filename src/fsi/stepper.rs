@@ -307,18 +307,8 @@ impl<'a> FsiStepper<'a> {
             if !step.is_finite() {
                 return Err(StepFailure::NonFinite);
             }
-            // Converged when the step, or the error it leaves behind under the contraction
-            // η = θ/(1 − θ) (η × step), is below tol (Hairer & Wanner 1996, §IV.8). θ is the
-            // ratio of this step to the last; on the first iteration η is the last one
-            // measured, to the power 0.8 (their safeguard).
-            let remaining = if it == 0 {
-                self.eta
-                    .map_or(step, |e| e.max(f64::EPSILON).powf(0.8) * step)
-            } else {
-                let theta = step / last;
-                self.eta = (theta < 1.0).then(|| theta / (1.0 - theta));
-                self.eta.map_or(step, |e| e * step)
-            };
+            // Converged when the step, or the error it leaves behind, is below tol.
+            let remaining = bdf2::newton_error(it == 0, step, last, &mut self.eta);
             last = step;
             if !shortened && remaining.min(step) < tol {
                 self.error_estimate = self.milne(dt);

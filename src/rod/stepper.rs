@@ -305,18 +305,9 @@ impl<'a> Stepper<'a> {
                 .map(|d| d.amax())
                 .fold(0.0, f64::max);
             self.last_update = (dx, dr);
-            // The update relative to the tolerances, and the error it leaves behind under the
-            // contraction η (η × update; on the first iteration the last η measured, to the
-            // power 0.8: Hairer & Wanner 1996, §IV.8).
+            // The update relative to the tolerances, and the error it leaves behind.
             let update = (dx / tol_x).max(dr / self.newton_tol);
-            let remaining = if it == 0 {
-                self.eta
-                    .map_or(update, |e| e.max(f64::EPSILON).powf(0.8) * update)
-            } else {
-                let theta = update / prev_update;
-                self.eta = (theta < 1.0).then(|| theta / (1.0 - theta));
-                self.eta.map_or(update, |e| e * update)
-            };
+            let remaining = bdf2::newton_error(it == 0, update, prev_update, &mut self.eta);
             prev_update = update;
             if !shortened && remaining.min(update) < 1.0 {
                 self.accept(q, qn, prev_x.as_deref(), scheme, dt, it + 1);

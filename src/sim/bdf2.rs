@@ -1,4 +1,4 @@
-//! # Variable-step BDF2 and its local error estimate, shared by both models' steppers
+//! # Variable-step BDF2, its local error estimate and Newton's stop (both models' steppers)
 //!
 //! With the step h = tₙ₊₁ − tₙ and the two before it, h₁ = tₙ − tₙ₋₁ and h₂ = tₙ₋₁ − tₙ₋₂, the
 //! derivative of the quadratic through (tₙ₊₁, tₙ, tₙ₋₁) at tₙ₊₁ is
@@ -51,6 +51,20 @@ pub fn milne(h: f64, h1: f64, h2: f64) -> ([f64; 3], f64) {
     ([l0, l1, l2], rho / (1.0 + rho))
 }
 
+/// The error a Newton update of size `update` leaves behind, η × update, with η = θ/(1 − θ)
+/// the contraction θ = update / `last` (Hairer & Wanner 1996, §IV.8). `eta` carries η from
+/// iteration to iteration and step to step: on a step's first update (`first`) the last η
+/// measured is used, to the power 0.8 (their safeguard), and without one (or after a growing
+/// update) the update itself.
+pub fn newton_error(first: bool, update: f64, last: f64, eta: &mut Option<f64>) -> f64 {
+    if first {
+        return eta.map_or(update, |e| e.max(f64::EPSILON).powf(0.8) * update);
+    }
+    let theta = update / last;
+    *eta = (theta < 1.0).then(|| theta / (1.0 - theta));
+    eta.map_or(update, |e| e * update)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -76,6 +90,25 @@ mod tests {
         let (l, f) = milne(0.1, 0.1, 0.1);
         assert!((l[0] - 3.0).abs() < 1e-12 && (l[1] + 3.0).abs() < 1e-12);
         assert!((l[2] - 1.0).abs() < 1e-12 && (f - 2.0 / 11.0).abs() < 1e-12);
+    }
+
+    /// Newton's error estimate: the update itself until a contraction is measured, η × update
+    /// after (η = θ/(1 − θ)), η^0.8 × update on the next step's first update, and the update
+    /// again once an update grows.
+    #[test]
+    fn newton_error_follows_the_measured_contraction() {
+        let mut eta = None;
+        assert_eq!(newton_error(true, 1e-3, f64::INFINITY, &mut eta), 1e-3);
+        let e = newton_error(false, 1e-6, 1e-3, &mut eta);
+        let eta_1 = 1e-3 / (1.0 - 1e-3);
+        assert!((e / (eta_1 * 1e-6) - 1.0).abs() < 1e-12, "{e}");
+        let first = newton_error(true, 1e-4, f64::INFINITY, &mut eta);
+        assert!(
+            (first / (eta_1.powf(0.8) * 1e-4) - 1.0).abs() < 1e-12,
+            "{first}"
+        );
+        assert_eq!(newton_error(false, 2e-4, 1e-4, &mut eta), 2e-4);
+        assert_eq!(eta, None);
     }
 
     /// On ẏ = λy, cubic in its error, the estimate matches the true local error of one
