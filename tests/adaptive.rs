@@ -2,6 +2,7 @@
 //! measures BDF2's local error, and the control keeps every substep within its tolerance and
 //! so brings blpc closer to the converged value.
 mod common;
+use magswim::design::Design;
 use magswim::fsi::FullModel;
 use magswim::rod::body::RodBody;
 use magswim::rod::state::RodState;
@@ -84,23 +85,28 @@ fn control_keeps_substeps_within_tolerance_and_converges() {
     );
 }
 
-/// Three cycles of `design` at (Mn, Fn) on the surrogate or the full model with overrides of
-/// that model's settings.
-fn swim(full: bool, design: &str, mn: f64, fn_: f64, sets: &[&str]) -> SimOutcome {
-    let mut d = common::design(design, &[]);
-    d.set_mn(mn).unwrap();
-    d.set_fn(fn_).unwrap();
+/// `cycles` cycles of design `d` on the surrogate or the full model with overrides of that
+/// model's settings.
+fn run_on(full: bool, d: &Design, cycles: usize, sets: &[&str]) -> SimOutcome {
     let opts = RunOptions {
-        cycles: 3,
+        cycles,
         ..Default::default()
     };
     if full {
         let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
         let model = FullModel::load(Some(&common::repo("designs/x.toml")), &sets).unwrap();
-        model.simulate(&d, &opts).unwrap()
+        model.simulate(d, &opts).unwrap()
     } else {
-        common::surrogate(sets).simulate(&d, &opts).unwrap()
+        common::surrogate(sets).simulate(d, &opts).unwrap()
     }
+}
+
+/// Three cycles of `design` at (Mn, Fn) ([`run_on`]).
+fn swim(full: bool, design: &str, mn: f64, fn_: f64, sets: &[&str]) -> SimOutcome {
+    let mut d = common::design(design, &[]);
+    d.set_mn(mn).unwrap();
+    d.set_fn(fn_).unwrap();
+    run_on(full, &d, 3, sets)
 }
 
 /// At 10 output steps a cycle, one step each, Newton fails (in cycle 3 and 2: the film turns
@@ -156,21 +162,11 @@ fn error_control_rescues_a_run_that_diverges_at_fixed_steps() {
 #[test]
 fn newton_stopped_on_its_contraction_matches_the_tight_solve() {
     let check = |full: bool, design: &str, tight: &str, cycles: usize| {
-        let run = |sets: &[&str]| {
-            let d = common::design(design, &[]);
-            let opts = RunOptions {
-                cycles,
-                ..Default::default()
-            };
-            if full {
-                let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-                let model = FullModel::load(Some(&common::repo("designs/x.toml")), &sets).unwrap();
-                model.simulate(&d, &opts).unwrap()
-            } else {
-                common::surrogate(sets).simulate(&d, &opts).unwrap()
-            }
-        };
-        let (default, exact) = (run(&[]), run(&[tight]));
+        let d = common::design(design, &[]);
+        let (default, exact) = (
+            run_on(full, &d, cycles, &[]),
+            run_on(full, &d, cycles, &[tight]),
+        );
         let (a, b) = (default.metrics.blpc, exact.metrics.blpc);
         assert!((a / b - 1.0).abs() < 1e-5, "{design}: blpc {a} against {b}");
         let (n, m) = (default.mean_newton_iterations, exact.mean_newton_iterations);
@@ -196,17 +192,7 @@ fn newton_stopped_on_its_contraction_matches_the_tight_solve() {
 #[test]
 fn blpc_at_the_default_step_is_within_0_15_percent_of_converged() {
     let d = common::design("designs/carangiform.toml", &[]);
-    let run = |sets: &[&str]| {
-        let opts = RunOptions {
-            cycles: 40,
-            ..Default::default()
-        };
-        common::surrogate(sets)
-            .simulate(&d, &opts)
-            .unwrap()
-            .metrics
-            .blpc
-    };
+    let run = |sets: &[&str]| run_on(false, &d, 40, sets).metrics.blpc;
     let (default, fine) = (run(&[]), run(&["steps_per_cycle=1600"]));
     assert!(
         (default / fine - 1.0).abs() < 1.5e-3,

@@ -215,11 +215,7 @@ impl<'a> FsiStepper<'a> {
         // Predictor: the quadratic through the last three states (the line through two after
         // a start), shortened so that no contact pair jumps its gap. Newton starts from it and
         // the mobility is evaluated there.
-        let [l0, l1, l2] = match (self.steps.last, self.steps.before) {
-            (Some(h1), Some(h2)) => bdf2::milne(dt, h1, h2).0,
-            (Some(h1), None) => [1.0 + dt / h1, -dt / h1, 0.0],
-            _ => [1.0, 0.0, 0.0],
-        };
+        let [l0, l1, l2] = bdf2::predictor(dt, self.steps.last, self.steps.before);
         for (k, ((y, xh), (x, q))) in self
             .y
             .iter_mut()

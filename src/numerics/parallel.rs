@@ -32,10 +32,9 @@ pub fn nested_kernel_runs() -> usize {
 /// `f(item, inner)` for every item, in order: in parallel when `par` is parallel (the items
 /// then run with `inner` = [`Par::Seq`]), else one after another (with `inner` = `par`).
 pub fn map<T: Sync, R: Send>(items: &[T], par: Par, f: impl Fn(&T, Par) -> R + Sync) -> Vec<R> {
-    match kernel(par) {
-        Par::Seq => items.iter().map(|x| f(x, Par::Seq)).collect(),
-        _ => items.par_iter().map(|x| f(x, Par::Seq)).collect(),
-    }
+    let mut out = Vec::with_capacity(items.len());
+    map_into(items.len(), par, |k| f(&items[k], Par::Seq), &mut out);
+    out
 }
 
 /// `f(k)` for k in 0..n into `out`, in order and reusing its allocation: in parallel when `par`

@@ -200,10 +200,8 @@ impl<'a> Stepper<'a> {
             h.steps.before.filter(|_| !h.prev2_x.is_empty()),
         ) {
             (Some(p), Some(h1), h2) => {
-                let ([l0, l1, l2], quadratic) = match h2 {
-                    Some(h2) => (bdf2::milne(dt, h1, h2).0, true),
-                    None => ([1.0 + dt / h1, -dt / h1, 0.0], false),
-                };
+                let [l0, l1, l2] = bdf2::predictor(dt, Some(h1), h2);
+                let quadratic = h2.is_some();
                 let mut dx: Vec<_> = (0..qn.x.len())
                     .map(|i| {
                         let pp = if quadratic { h.prev2_x[i] } else { p.x[i] };

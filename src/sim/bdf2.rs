@@ -51,6 +51,17 @@ pub fn milne(h: f64, h1: f64, h2: f64) -> ([f64; 3], f64) {
     ([l0, l1, l2], rho / (1.0 + rho))
 }
 
+/// Weights (l₀, l₁, l₂) of the predictor l₀ yₙ + l₁ yₙ₋₁ + l₂ yₙ₋₂ a step `h` starts from:
+/// Milne's quadratic ([`milne`]) after steps `h1` and `h2`, the line through yₙ₋₁ and yₙ after
+/// `h1` alone, and yₙ without history.
+pub fn predictor(h: f64, h1: Option<f64>, h2: Option<f64>) -> [f64; 3] {
+    match (h1, h2) {
+        (Some(h1), Some(h2)) => milne(h, h1, h2).0,
+        (Some(h1), None) => [1.0 + h / h1, -h / h1, 0.0],
+        (None, _) => [1.0, 0.0, 0.0],
+    }
+}
+
 /// The error a Newton update of size `update` leaves behind, η × update, with η = θ/(1 − θ)
 /// the contraction θ = update / `last` (Hairer & Wanner 1996, §IV.8). `eta` carries η from
 /// iteration to iteration and step to step: on a step's first update (`first`) the last η
