@@ -23,23 +23,29 @@ fn run(model: &dyn Simulator, design: &magswim::design::Design, cycles: usize) -
 }
 
 /// The slender drag-induced film (L/W = 5.8) at Fn = 0.5, Mn = 50, where it follows the field
-/// (steady in both models): both swim towards +x, the surrogate's RFT about twice as fast.
-/// Seen: surrogate 0.0635; full 0.0280 (ds = 0.1 L), 0.0307 (ds = 0.046 L). Stated factor: 3.
+/// (steady in both models): all three swim towards +x; the film surrogate is within 5 % of the
+/// full model, RFT within a factor 2. Seen: full 0.0877 (3 cycles), film surrogate 0.0896
+/// (+2.2 %; 0.1002 with the linear twist G J τ alone, +14 %), RFT 0.0539. (Before the shell's
+/// twist fix the full model gave 0.0307.)
 #[test]
 fn slender_swimmer_agrees_in_direction_and_within_a_factor() {
     let d = common::design("designs/drag-induced.toml", &[]);
     let mut d = d;
     d.set_fn(0.5).unwrap();
     d.set_mn(50.0).unwrap();
-    let (rod, rod_status) = run(&common::surrogate(&[]), &d, 4);
+    let (rft, rft_status) = run(&common::surrogate(&[]), &d, 4);
+    let (film, film_status) = run(&common::surrogate(&["hydrodynamics=\"film\""]), &d, 4);
     let (shell, shell_status) = run(&full(&["element_size_over_l=0.1"]), &d, 3);
-    assert_eq!(rod_status, SimStatus::Steady);
-    assert_eq!(shell_status, SimStatus::Steady);
-    assert!(rod > 0.0 && shell > 0.0, "surrogate {rod}, full {shell}");
-    let ratio = rod / shell;
+    for status in [rft_status, film_status, shell_status] {
+        assert_eq!(status, SimStatus::Steady);
+    }
     assert!(
-        (1.0 / 3.0..3.0).contains(&ratio),
-        "surrogate/full = {ratio} ({rod} / {shell})"
+        rft > 0.0 && film > 0.0 && shell > 0.0,
+        "{rft} {film} {shell}"
+    );
+    assert!(
+        (film / shell - 1.0).abs() < 0.05 && (0.5..2.0).contains(&(rft / shell)),
+        "full {shell}, film surrogate {film}, RFT {rft}"
     );
 }
 

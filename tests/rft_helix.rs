@@ -44,6 +44,7 @@ fn helix(r: f64, theta: f64, turns: usize, n: usize, handed: f64) -> (RodBody, R
             moment: Vector3::zeros(),
             stretch: Vector3::new(1.0, 1.0, 1.0),
             bend: Vector3::new(1.0, 1.0, 1.0),
+            trapezoidal: 0.0,
             drag,
             part: Part::Base,
             s_range: (0.0, 1.0),
@@ -142,6 +143,7 @@ fn magnetically_turned_rigid_helix_swims_at_the_force_free_speed_and_reverses_ex
             l: body.segs[e].l0,
             stiff: Vector3::new(1e-3, 1e-3, 1e-3),
             psi0,
+            trapezoidal: 0.0,
         });
     }
     let field = FieldSpec {

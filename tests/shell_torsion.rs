@@ -167,3 +167,53 @@ fn clamped_strip_tip_twist_matches_thin_strip_theory() {
         );
     }
 }
+
+/// Twist of the tip section: among the surface points within 2 % of L of the furthest one
+/// along x, the angle atan2(Δz, Δy) of the pair furthest apart in the y–z plane.
+fn tip_twist(points: &[[f64; 3]], l: f64) -> f64 {
+    let x_tip = points.iter().map(|p| p[0]).fold(f64::MIN, f64::max);
+    let tip: Vec<&[f64; 3]> = points.iter().filter(|p| p[0] > x_tip - 0.02 * l).collect();
+    let spread = |a: &[f64; 3], b: &[f64; 3]| (a[1] - b[1]).hypot(a[2] - b[2]);
+    let (mut lo, mut hi) = (tip[0], tip[0]);
+    for a in &tip {
+        for b in &tip {
+            if spread(a, b) > spread(lo, hi) {
+                (lo, hi) = if a[1] < b[1] { (a, b) } else { (b, a) };
+            }
+        }
+    }
+    (hi[2] - lo[2]).atan2(hi[1] - lo[1])
+}
+
+/// The trapezoidal stiffening of a wide twisted strip (W = 2.5 mm = L/2, clamped, its tip
+/// magnetized across the width, the field along the normal): its edges, helices about the axis,
+/// stretch, which the shell's membrane sees and the surrogate's rod carries as the torque
+/// E h W⁵ τ³/360 (models/surrogate.toml). At 2 and 5 mT the surrogate's tip twist is within 4 %
+/// of the full model's (seen 43.08° against 42.06°, 58.89° against 59.46°); with the linear
+/// twist G J τ alone it is more than 25 % above (56.68°, 74.64°). At 1 mT (29.1° on the shell)
+/// the clamp's restraint of warping (10–15 % at W = L/2, see the test above) is the larger
+/// effect, and neither surrogate models it.
+#[test]
+fn wide_strip_stiffens_in_twist_as_the_shell_does() {
+    let full = magswim::fsi::FullModel::load(Some(&common::repo("designs/x.toml")), &[]).unwrap();
+    let rod = common::surrogate(&[]);
+    let linear = common::surrogate(&["trapezoidal_twist=false"]);
+    let d = twist_strip(2.5);
+    for field_mt in [2.0, 5.0] {
+        let req = DeformRequest {
+            field_mt,
+            angle_deg: 90.0,
+            clamp: Clamp::S0,
+        };
+        let twist = |model: &dyn Simulator| {
+            let out = model.deform(&d, &req).unwrap();
+            assert_eq!(out.status, "converged");
+            tip_twist(&out.surface.points, d.length()).to_degrees()
+        };
+        let (shell, trapezoidal, plain) = (twist(&full), twist(&rod), twist(&linear));
+        assert!(
+            (trapezoidal / shell - 1.0).abs() < 0.04 && plain / shell > 1.25,
+            "{field_mt} mT: shell {shell:.2}°, surrogate {trapezoidal:.2}°, linear twist {plain:.2}°"
+        );
+    }
+}

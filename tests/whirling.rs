@@ -2,13 +2,16 @@
 //! linear stability of its twirling tail (src/reference/whirling.rs).
 //!
 //! The reference brackets the free swimmer's head between two limits: clamped (the head holds
-//! the tail's tangent: Fn 1.507) and a pivot (the head, magnetized across the width, meets no
+//! the tail's tangent: Fn 2.760) and a pivot (the head, magnetized across the width, meets no
 //! magnetic torque when it tilts about its magnetization, so the tail's tangent is free to tilt
-//! towards the film normal, its soft direction: Fn 1.190). The surrogate's head is neither: it
+//! towards the film normal, its soft direction: Fn 1.905). The surrogate's head is neither: it
 //! follows the field about x and across the width, and only drag resists its tilt about the
-//! magnetization. On the surrogate it whirls between Fn 1.20 and 1.28 (seen: stable at 0.80,
-//! unstable at 0.85 of the clamped threshold, at 24 and 48 segments per L alike), 15–20 %
-//! below the clamped threshold and 1–8 % above the pivot's.
+//! magnetization. On the surrogate it settles at 0.9 and whirls at 1.2 times the pivot's
+//! threshold; at 1.1 its deflection grows 6× and saturates (seen), so the onset is near 1.1.
+//!
+//! Both thresholds and the surrogate carry the trapezoidal stiffening of the twisted tail
+//! (models/surrogate.toml): without it the tail twists by N/C alone, the thresholds are Fn 1.190
+//! (pivot) and 1.507 (clamped), and the surrogate whirled between 1.20 and 1.28.
 mod common;
 use magswim::design::Design;
 use magswim::reference::whirling::{DrivenEnd, whirling_fn};
@@ -88,36 +91,42 @@ fn assert_onset(below: &[f64], above: &[f64]) {
     assert!(above[k - 1] > 1.2 * above[k - 2], "above: {above:?}");
 }
 
-/// The surrogate settles at 0.9 and whirls at 1.1 times the threshold of the tail on a pivot,
-/// and whirls at 0.9 times the clamped tail's: the clamp is too stiff a model of the free head
-/// (see the module doc).
+/// The surrogate settles at 0.9 and whirls at 1.2 times the threshold of the tail on a pivot,
+/// which is below 0.9 times the clamped tail's: the clamp is too stiff a model of the free head
+/// (see the module doc). The thresholds are the trapezoidal ones, and the linear twist's
+/// without the term.
 #[test]
 fn surrogate_whirls_between_the_pivot_and_the_clamp() {
     let model = common::surrogate(&[]);
     let d = common::design("designs/drag-induced.toml", &[]);
-    let threshold = |end| whirling_fn(&d, &model.settings, end, 48).unwrap();
-    let (pivot, clamped) = (threshold(DrivenEnd::Pivot), threshold(DrivenEnd::Clamped));
-    assert!((pivot - 1.190).abs() < 1e-3 && (clamped - 1.507).abs() < 1e-3);
+    let threshold = |settings, end| whirling_fn(&d, settings, end, 48).unwrap();
+    let (pivot, clamped) = (
+        threshold(&model.settings, DrivenEnd::Pivot),
+        threshold(&model.settings, DrivenEnd::Clamped),
+    );
+    assert!((pivot - 1.905).abs() < 1e-3 && (clamped - 2.760).abs() < 1e-3);
+    let linear = common::surrogate(&["trapezoidal_twist=false"]);
+    assert!((threshold(&linear.settings, DrivenEnd::Pivot) - 1.190).abs() < 1e-3);
+    assert!((threshold(&linear.settings, DrivenEnd::Clamped) - 1.507).abs() < 1e-3);
     let frames = model.settings.frames_per_cycle;
     let below = run(&model, frames, 0.9 * pivot, 12);
-    let above = run(&model, frames, 1.1 * pivot, 12);
+    let above = run(&model, frames, 1.2 * pivot, 12);
     assert_onset(&below, &above);
-    let under_clamp = run(&model, frames, 0.9 * clamped, 12);
-    assert_onset(&below, &under_clamp);
+    assert!(1.2 * pivot < 0.9 * clamped);
 }
 
-/// The full model at a coarse mesh (elements of 0.07 L, 50 steps a cycle; 12 cycles take 8 s):
-/// the same bracket. It fails: the full model settles at 0.9 and 1.1 of the pivot threshold
-/// and at 0.9 of the clamped one, and still at Fn 1.7, 2.1, 2.6 and, on the default mesh
-/// (0.046 L), 2.6 and 4.0 (2.7 times the clamped threshold), with its deflection within 2 %
-/// of its first cycle's. Not explained by its drag: its spin drag about x is 3 % above the
-/// surrogate's (`magswim resistance --compare`), which would lower the threshold; nor by the
-/// plate stiffness E h³/(12(1 − ν²)), 32 % above E I at ν = 0.49; nor by the shell's twist
-/// (fixed since, and still no whirling). On the fixed shell it swims steadily instead, as a
-/// twisted ribbon: 0.134, 0.141 and 0.143 blpc at Fn 1.5, 2 and 2.5 (Mn 500, 12 cycles), its
-/// tail's deflection constant at 0.006–0.007 L. Open.
+/// The full model at a coarse mesh (elements of 0.07 L, 50 steps a cycle; 12 cycles take 4 s):
+/// the same bracket. It fails: the full model settles at 0.9 and 1.2 of the pivot threshold and
+/// at 1.1 of the clamped one (Fn 3.04, its deflection falling from 0.006 L to 0.001 L), and
+/// before the trapezoidal thresholds at Fn 1.7, 2.1, 2.6 and, on the default mesh (0.046 L),
+/// 2.6 and 4.0. Not explained by its drag: its spin drag about x is 3 % above the surrogate's
+/// (`magswim resistance --compare`), which would lower the threshold; nor by the plate stiffness
+/// E h³/(12(1 − ν²)), 32 % above E I at ν = 0.49. The trapezoidal stiffening, which the shell
+/// has built in, explains the gap between the linear thresholds (1.19, 1.51) and the old
+/// surrogate, not the rest. It swims steadily instead, as a twisted ribbon: 0.134, 0.141 and
+/// 0.143 blpc at Fn 1.5, 2 and 2.5 (Mn 500, 12 cycles). Open.
 #[test]
-#[ignore = "the full model does not whirl up to Fn 4, 2.7 times the clamped threshold: it swims as a twisted ribbon (open)"]
+#[ignore = "the full model does not whirl at 1.1 times the clamped threshold: it swims as a twisted ribbon (open)"]
 fn full_model_whirls_between_the_pivot_and_the_clamp() {
     let sets = [
         "element_size_over_l=0.07",
@@ -132,8 +141,8 @@ fn full_model_whirls_between_the_pivot_and_the_clamp() {
     let threshold = |end| whirling_fn(&d, &rod.settings, end, 48).unwrap();
     let (pivot, clamped) = (threshold(DrivenEnd::Pivot), threshold(DrivenEnd::Clamped));
     let below = run(&model, 10, 0.9 * pivot, 12);
-    let above = run(&model, 10, 1.1 * pivot, 12);
-    let under_clamp = run(&model, 10, 0.9 * clamped, 12);
+    let above = run(&model, 10, 1.2 * pivot, 12);
+    let over_clamp = run(&model, 10, 1.1 * clamped, 12);
     assert_onset(&below, &above);
-    assert_onset(&below, &under_clamp);
+    assert_onset(&below, &over_clamp);
 }

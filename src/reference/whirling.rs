@@ -12,9 +12,11 @@
 //! twisted-ribbon thrust p = χ τ ω_t (χ = c_χ w²/12, τ the twist rate).
 //!
 //! Steady twirling: every section spins rigidly at ω, so the axial moment balance N' = ζ_r ω
-//! with N(ℓ) = 0 gives N(s) = −ζ_r ω (ℓ − s), the twist rate τ = N/C and the section angle
-//! φ(s) = ∫₀ˢ N/C; the thrust gives the axial force T(s) = ∫ₛˡ p = −χ ζ_r ω² (ℓ − s)²/(2C)
-//! (compression: the fluid pushes the rod towards its driven end). In the frame co-rotating at
+//! with N(ℓ) = 0 gives N(s) = −ζ_r ω (ℓ − s), the twist rate τ from C τ + c τ³ = N (c the
+//! surrogate's trapezoidal stiffening, [`crate::rod::energy`]; τ = N/C without it) and the
+//! section angle φ(s) = ∫₀ˢ τ; the thrust gives the axial force T(s) = ∫ₛˡ p = χ ω ∫ₛˡ τ
+//! (compression: the fluid pushes the rod towards its driven end; −χ ζ_r ω² (ℓ − s)²/(2C) for
+//! c = 0). In the frame co-rotating at
 //! ω this state is steady, with d₁(s) = (cos φ, sin φ), d₂ = J d₁ fixed in that frame (J = e₁×).
 //!
 //! # Linearization (transverse displacement u(s, t), a 2-vector of the co-rotating frame)
@@ -89,6 +91,8 @@ pub struct TwirlingRod {
     pub bending: (f64, f64),
     /// Twist stiffness C [N·m²].
     pub twist: f64,
+    /// Trapezoidal twist stiffness c [N·m⁴]: the twist moment is C τ + c τ³.
+    pub trapezoidal: f64,
     /// Transverse drag per length (ζ_w along the width, ζ_b along the normal) [Pa·s].
     pub drag: (f64, f64),
     /// Spin drag per length ζ_r [Pa·s·m²].
@@ -150,6 +154,7 @@ impl TwirlingRod {
             length: passive.iter().map(|s| s.l0).sum(),
             bending: (s.bend.y, s.bend.z),
             twist: s.bend.x,
+            trapezoidal: s.trapezoidal,
             drag: (s.drag.edgewise, s.drag.broadside),
             spin_drag: s.drag.twist,
             // The coupling of crate::rod::drag::segment_drag: χ = c_χ w²/12.
@@ -171,20 +176,21 @@ impl TwirlingRod {
         let l = self.length;
         // Dimensionless drive: N ℓ/A₁ = −Γ (1 − x), T ℓ²/A₁, section angle φ, frame rotation.
         let gamma = self.spin_drag * omega * l * l / a1;
-        let twist = self.spin_drag * omega * l * l / self.twist;
-        let compression =
-            self.thrust * self.spin_drag * omega * omega * l.powi(4) / (2.0 * self.twist * a1);
         let frame = omega * self.time_unit();
         let (x, d1) = chebyshev(n);
+        // Base twist: φ(x) = ℓ ∫₀ˣ τ and T ℓ²/A₁ = (χ ω ℓ³/A₁) ∫ₓ¹ τ, τ in units of 1/ℓ.
+        let tau = |x: f64| self.twist_rate(-self.spin_drag * omega * l * (1.0 - x)) * l;
+        let phis: Vec<f64> = x.iter().map(|&x| simpson(&tau, 0.0, x)).collect();
+        let tensions: Vec<f64> = x
+            .iter()
+            .map(|&x| self.thrust * omega * l * l / a1 * simpson(&tau, x, 1.0))
+            .collect();
         let (k1, k2) = (on_both(&d1), on_both(&(&d1 * &d1)));
         let k3 = on_both(&(&d1 * &d1 * &d1));
         let j = Matrix2::new(0.0, -1.0, 1.0, 0.0);
-        let frames: Vec<Matrix2<f64>> = x
+        let frames: Vec<Matrix2<f64>> = phis
             .iter()
-            .map(|x| {
-                let phi = -twist * (x - 0.5 * x * x);
-                Matrix2::new(phi.cos(), -phi.sin(), phi.sin(), phi.cos())
-            })
+            .map(|phi| Matrix2::new(phi.cos(), -phi.sin(), phi.sin(), phi.cos()))
             .collect();
         let along = |w1: f64, w2: f64| -> Vec<Matrix2<f64>> {
             let diag = Matrix2::new(w1, 0.0, 0.0, w2);
@@ -200,7 +206,12 @@ impl TwirlingRod {
             .map(|d| d.try_inverse().expect("positive drag"))
             .collect();
         let axial = pointwise(&scalar(&|x| -gamma * (1.0 - x)));
-        let tension = pointwise(&scalar(&|x| -compression * (1.0 - x) * (1.0 - x)));
+        let tension = pointwise(
+            &tensions
+                .iter()
+                .map(|t| Matrix2::identity() * *t)
+                .collect::<Vec<_>>(),
+        );
         // 𝔻⁻¹ {T u'' + J[(𝔸 J u'')'' + (N u'')']} − Ω J u.
         let force = &tension * &k2 + &jb * (&k2 * &stiffness * &jb * &k2 + &k1 * &axial * &k2);
         let op = pointwise(&mobility) * force - &jb * frame;
@@ -236,6 +247,22 @@ impl TwirlingRod {
             .filter(|s| s.norm() < UNRESOLVED * largest)
             .map(|s| s / unit)
             .collect()
+    }
+
+    /// Twist rate τ [1/m] under the twist moment `moment` [N·m]: the root of C τ + c τ³ = N
+    /// (unique, as the left side increases), by Newton from N/C, which it approaches from above
+    /// in magnitude.
+    fn twist_rate(&self, moment: f64) -> f64 {
+        let (c, k) = (self.twist, self.trapezoidal);
+        let mut tau = moment / c;
+        for _ in 0..100 {
+            let step = (c * tau + k * tau.powi(3) - moment) / (c + 3.0 * k * tau * tau);
+            tau -= step;
+            if step.abs() <= 1e-14 * tau.abs() {
+                break;
+            }
+        }
+        tau
     }
 
     /// Largest growth rate max Re σ [1/s] at spin `omega` with `n` Chebyshev intervals.
@@ -275,6 +302,16 @@ impl TwirlingRod {
     }
 }
 
+/// ∫ₐᵇ f by composite Simpson's rule on 64 intervals (the base state's smooth integrands).
+fn simpson(f: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    const N: usize = 64;
+    let h = (b - a) / N as f64;
+    let inner: f64 = (1..N)
+        .map(|k| f(a + k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 })
+        .sum();
+    (f(a) + f(b) + inner) * h / 3.0
+}
+
 /// The whirling threshold of a design with a magnetized head and a passive tail, as the fluid
 /// number Fn at which the tail clamped to the head spinning at the field frequency first
 /// whirls (at the design's geometry and material; Fn ∝ μ f, so it is reached by raising the
@@ -303,6 +340,7 @@ mod tests {
             length: 1.0,
             bending: (1.0, 1.0),
             twist: 1.0,
+            trapezoidal: 0.0,
             drag: (1.0, 1.0),
             spin_drag: 1.0,
             thrust: 0.0,
@@ -343,6 +381,29 @@ mod tests {
             assert!((r / beam - 1.0).abs() < 1e-6, "{r} vs {beam}");
         }
         assert!(rates[2] < 30.0 * beam, "next mode {}", rates[2]);
+    }
+
+    /// The base twist solves C τ + c τ³ = N (to 1e-12 relative, over moments from 1e-3 to 10³
+    /// times C/ℓ, where the cubic term is negligible and where it carries nearly all of N), and is
+    /// N/C without the trapezoidal term.
+    #[test]
+    fn base_twist_solves_the_trapezoidal_balance() {
+        let tail = drag_induced_tail();
+        assert!(tail.trapezoidal > 0.0);
+        let unit = tail.twist / tail.length;
+        for k in -3..=3 {
+            for sign in [-1.0, 1.0] {
+                let n = sign * unit * 10f64.powi(k);
+                let tau = tail.twist_rate(n);
+                let balance = tail.twist * tau + tail.trapezoidal * tau.powi(3);
+                assert!((balance / n - 1.0).abs() < 1e-12, "N = {n:e}: {balance:e}");
+                let linear = TwirlingRod {
+                    trapezoidal: 0.0,
+                    ..tail
+                };
+                assert_eq!(linear.twist_rate(n), n / tail.twist);
+            }
+        }
     }
 
     /// The threshold of the twisted ribbon changes by less than 0.5 % from 48 to 96 intervals

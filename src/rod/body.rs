@@ -25,6 +25,8 @@ pub struct SegmentData {
     pub stretch: Vector3<f64>,
     /// Twist and bending stiffnesses (G J, E I_y, E I_z) [N·m²].
     pub bend: Vector3<f64>,
+    /// Trapezoidal twist stiffness E h W⁵/360 [N·m⁴]: the torque E h W⁵ τ³/360 (0: none).
+    pub trapezoidal: f64,
     pub drag: DragCoefficients,
     pub part: Part,
     /// Reference x/L of the segment's ends (for the magnetization layout and output).
@@ -42,6 +44,8 @@ pub struct Bend {
     pub stiff: Vector3<f64>,
     /// Rest value of log(R_aᵀ R_b).
     pub psi0: Vector3<f64>,
+    /// Trapezoidal twist stiffness [N·m⁴] (see [`SegmentData::trapezoidal`]).
+    pub trapezoidal: f64,
 }
 
 /// Rigid connection of a child rod's end node to a point fixed in a parent segment's frame.
@@ -158,6 +162,11 @@ impl Builder<'_> {
                     plate * e * w * h.powi(3) / 12.0,
                     e * h * w.powi(3) / 12.0,
                 ),
+                trapezoidal: if self.settings.trapezoidal_twist {
+                    e * h * w.powi(5) / 360.0
+                } else {
+                    0.0
+                },
                 drag: DragCoefficients::ribbon(&self.settings.drag, len, w, h, d.viscosity()),
                 part,
                 s_range: (sa, sb),
@@ -179,6 +188,7 @@ impl Builder<'_> {
             l: 0.5 * (sa.l0 + sb.l0),
             stiff,
             psi0: Vector3::zeros(),
+            trapezoidal: sa.trapezoidal.min(sb.trapezoidal),
         });
     }
 

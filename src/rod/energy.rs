@@ -7,7 +7,9 @@
 //!   U = ½ l0 Σ S_k γ_k²;
 //! - bend–twist (discrete Darboux vector ψ = log(R_aᵀ R_b), Voronoi length l):
 //!   U = ½ (ψ − ψ0)ᵀ diag(G J, E I_y, E I_z) (ψ − ψ0) / l, with the exact (left-trivialized)
-//!   Hessian including the derivative of J_r⁻¹;
+//!   Hessian including the derivative of J_r⁻¹; plus the trapezoidal twist term l c τ⁴/4,
+//!   τ = (ψ − ψ0)_x / l, whose torque c τ³ (c = E h W⁵/360) comes from the stretched edges of
+//!   a twisted film (zero axial force: the centreline shortens by τ² W²/24);
 //! - hard magnetic (−∫ (F M̃)·B dV with F M̃ = M̃_x x′ + M̃_y d_y + M̃_z d_z):
 //!   U = −B·(R m_⊥ + m_x e / l0) for a segment moment m = V M̃ (a uniform field exerts no net force,
 //!   only the couple m × B, which rotates with the material);
@@ -45,16 +47,20 @@ pub fn stretch_shear(
 pub fn bend_twist(ra: &Rotation3<f64>, rb: &Rotation3<f64>, b: &Bend) -> Local<2> {
     let psi = log(&(ra.transpose() * rb));
     let dpsi = psi - b.psi0;
-    let m = b.stiff.component_mul(&dpsi) / b.l;
+    let tau = dpsi.x / b.l;
+    let mut m = b.stiff.component_mul(&dpsi) / b.l;
+    let mut out = Local::zero();
+    out.energy = 0.5 * dpsi.dot(&m) + 0.25 * b.trapezoidal * tau.powi(4) * b.l;
+    m.x += b.trapezoidal * tau.powi(3);
+    // dm/dψ, diagonal.
+    let mut dm = b.stiff / b.l;
+    dm.x += 3.0 * b.trapezoidal * tau * tau / b.l;
     let jinv = inv_right_jacobian(&psi);
     let map = rb.matrix() * jinv.transpose(); // δψ = J⁻¹ R_bᵀ (δb − δa)
     let gb = map * m;
-    let mut out = Local::zero();
-    out.energy = 0.5 * dpsi.dot(&m);
     out.grad = [-gb, gb];
     // δ(J⁻ᵀ m) = J⁻ᵀ δm + ∂(J⁻ᵀ m)/∂ψ δψ, with δψ = J⁻¹ R_bᵀ (δb − δa).
-    let kpsi = (map * Matrix3::from_diagonal(&b.stiff) / b.l
-        + rb.matrix() * d_inv_right_jacobian_t(&psi, &m))
+    let kpsi = (map * Matrix3::from_diagonal(&dm) + rb.matrix() * d_inv_right_jacobian_t(&psi, &m))
         * jinv
         * rb.matrix().transpose();
     let gh = hat(&gb);
@@ -116,6 +122,7 @@ mod tests {
             moment: Vector3::new(0.7, -0.4, 1.1),
             stretch: Vector3::new(3.0, 5.0, 7.0),
             bend: Vector3::new(0.2, 0.3, 0.5),
+            trapezoidal: 0.0,
             drag: DragCoefficients {
                 parallel: 1.0,
                 edgewise: 1.0,
@@ -208,12 +215,35 @@ mod tests {
             l: 0.2,
             stiff: Vector3::new(0.2, 0.3, 0.5),
             psi0: Vector3::new(0.01, 0.0, -0.02),
+            trapezoidal: 0.7,
         };
         check(
             |d: &[Vector3<f64>; 2]| bend_twist(&(exp(&d[0]) * ra), &(exp(&d[1]) * rb), &b),
             [true, true],
             5e-3,
         );
+    }
+
+    /// A uniform twist τ about the common axis carries the moment G J τ + c τ³ (Saint-Venant
+    /// plus the trapezoidal term) and stores l (G J τ²/2 + c τ⁴/4), to roundoff.
+    #[test]
+    fn uniform_twist_carries_the_trapezoidal_moment() {
+        let b = Bend {
+            a: 0,
+            b: 1,
+            l: 0.2,
+            stiff: Vector3::new(0.2, 0.3, 0.5),
+            psi0: Vector3::zeros(),
+            trapezoidal: 0.7,
+        };
+        for tau in [0.1, 1.0, 4.0] {
+            let rb = exp(&Vector3::new(tau * b.l, 0.0, 0.0));
+            let out = bend_twist(&Rotation3::identity(), &rb, &b);
+            let moment = 0.2 * tau + 0.7 * tau.powi(3);
+            assert!((out.grad[1] - Vector3::x() * moment).norm() < 1e-12 * moment);
+            let energy = b.l * (0.1 * tau * tau + 0.175 * tau.powi(4));
+            assert!((out.energy / energy - 1.0).abs() < 1e-12);
+        }
     }
 
     #[test]

@@ -68,6 +68,7 @@ pub fn clamp_anchor(body: &RodBody, seg: usize, frame: nalgebra::Rotation3<f64>)
             l: 0.5 * s.l0,
             stiff: s.bend,
             psi0: Vector3::zeros(),
+            trapezoidal: s.trapezoidal,
         },
     }
 }

@@ -42,6 +42,9 @@ validated_settings! {
         /// the beam's E I.
         #[serde(default)]
         pub plate_radius_over_l: Option<f64> => optional_above(0.0, 1e3),
+        /// The trapezoidal (Wagner) stiffening of a twisted film: its edges, helices about the
+        /// centreline, stretch, adding E h W⁵ τ³/360 to the torque G J τ ([`crate::rod::energy`]).
+        pub trapezoidal_twist: bool => any(),
         /// How the fluid acts on the rod.
         pub hydrodynamics: RodHydrodynamics => any(),
         /// Element size of the mesh the `film` hydrodynamics carry, over L.
