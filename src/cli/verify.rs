@@ -3,7 +3,9 @@
 use super::{count, finish, stage};
 use crate::error::InputError;
 use crate::setup::Setup;
-use crate::study::verify::{BOTH_MODELS, agreement, paired_rows, sweep_cases, verify, write_files};
+use crate::study::verify::{
+    Agreement, BOTH_MODELS, agreement, paired_rows, sweep_cases, verify, write_files,
+};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde_json::json;
@@ -60,8 +62,22 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
     for pair in args.paired.chunks(2) {
         rows.extend(paired_rows(&pair[0], &pair[1])?);
     }
-    let agreement = agreement(&rows);
-    let summary = json!({ "cycles": cycles, "rows": rows, "agreement": agreement });
+    let agreement_all = agreement(&rows);
+    // The blpc of a run that stops early (self-contact) or does not swim is not a steady
+    // speed: the agreement over the rows that swim to the end on both models, beside it.
+    let swimming: Vec<_> = rows
+        .iter()
+        .filter(|r| r.surrogate_status.swims() && r.full_status.swims())
+        .cloned()
+        .collect();
+    let agreement_swimming = agreement(&swimming);
+    let summary = json!({
+        "cycles": cycles,
+        "rows": rows,
+        "agreement": agreement_all,
+        "agreement_where_both_swim": agreement_swimming,
+    });
+    let agreement = agreement_all;
     let od = stage(args.out.as_deref(), |od| write_files(&rows, &agreement, od))?;
     finish(od, &summary, args.json, || {
         let mut text = format!(
@@ -80,16 +96,26 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
             );
         }
         text + &format!(
-            "\nagreement over {} designs: median |ln(surrogate/full)| {:.3} (factor {:.2}), within 1.5x {:.0} %, within 2x {:.0} %, rank correlation {:.3}, same direction {:.0} % ({:.0} % where both swim), same status {:.0} %",
+            "\nagreement over {} designs: {}, same direction {:.0} % ({:.0} % where both swim), same status {:.0} %\nwhere both swim to the end (steady or unsteady), {} designs: {}",
             agreement.designs,
-            agreement.median_abs_log_ratio,
-            agreement.median_abs_log_ratio.exp(),
-            100.0 * agreement.within_factor_1_5,
-            100.0 * agreement.within_factor_2,
-            agreement.rank_correlation,
+            ratios(&agreement),
             100.0 * agreement.same_direction,
             100.0 * agreement.same_direction_where_both_swim,
-            100.0 * agreement.same_status
+            100.0 * agreement.same_status,
+            agreement_swimming.designs,
+            ratios(&agreement_swimming),
         )
     })
+}
+
+/// The blpc ratio statistics of an agreement, for the summary lines.
+fn ratios(a: &Agreement) -> String {
+    format!(
+        "median |ln(surrogate/full)| {:.3} (factor {:.2}), within 1.5x {:.0} %, within 2x {:.0} %, rank correlation {:.3}",
+        a.median_abs_log_ratio,
+        a.median_abs_log_ratio.exp(),
+        100.0 * a.within_factor_1_5,
+        100.0 * a.within_factor_2,
+        a.rank_correlation
+    )
 }
