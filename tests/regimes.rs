@@ -205,7 +205,8 @@ fn turn_over_field_aligns_turns_and_resumes() {
     let t = t_rev + 3.3 * period;
     assert!(close(drive.value(t), d.field.value(t - 2.0 * period)));
     // Turned over in three periods: a quarter of the way round (45°) after 0.75 of one, half
-    // way after 1.5, nearly over just before 3, and the protocol resumes four periods late.
+    // way after 1.5, 180° less 0.6° 0.01 of a period before the end, and the protocol resumes
+    // four periods late.
     let slow = Drive::new(
         &d,
         &RunOptions {
@@ -224,8 +225,10 @@ fn turn_over_field_aligns_turns_and_resumes() {
         slow.value(t_rev + 2.5 * period),
         turned(std::f64::consts::FRAC_PI_2)
     ));
-    let nearly = slow.value(t_rev + 3.99 * period);
-    assert!((nearly + m * b0).norm() < 0.02 * b0, "{nearly}");
+    assert!(close(
+        slow.value(t_rev + 3.99 * period),
+        turned(std::f64::consts::PI * (1.0 - 0.01 / 3.0))
+    ));
     let t = t_rev + 5.3 * period;
     assert!(close(slow.value(t), d.field.value(t - 4.0 * period)));
     // The one-turn reading has no net moment: nothing to align, and the study says so.

@@ -10,6 +10,7 @@
 //! the recommended rule (see [`stokeslet`] for the accuracy it gives).
 pub mod film;
 pub mod flow;
+pub mod hmatrix;
 pub mod stokeslet;
 pub mod wall;
 
