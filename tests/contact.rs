@@ -138,11 +138,16 @@ fn a_run_can_continue_after_contact() {
 
 /// The surrogate's barrier: the same ring through `simulate`, running on after contact. With
 /// the barrier the centrelines stay within a quarter thickness of touching (seen 0.90 h; the
-/// detector measures segment distances, the barrier node distances); without it they pass into
-/// each other (seen 0.015 h).
+/// barrier acts between centreline nodes); without it they pass into each other (seen 0.015 h).
+/// The centrelines are read off the frames (each segment's quad spans its centreline ± half its
+/// width; segments four or more apart, as the contact pairs). The clearance the run reports is that of the mid-surfaces, and it is 0 here: the
+/// ends roll 18° against each other, so their edges cross while the centrelines are held apart
+/// (a barrier between centrelines cannot stop that; the status says self-contact).
 #[test]
 fn surrogate_ring_stops_at_one_thickness() {
+    use magswim::rod::clearance::segment_distance;
     use magswim::sim::{RunOptions, Simulator};
+    use nalgebra::Vector3;
     let d = common::design(
         "designs/anguilliform.toml",
         &[
@@ -157,15 +162,92 @@ fn surrogate_ring_stops_at_one_thickness() {
         ]);
         let opts = RunOptions {
             cycles: 3,
+            record_frames: true,
             ..Default::default()
         };
-        1.0 + model
-            .simulate(&d, &opts)
-            .unwrap()
-            .metrics
-            .min_clearance_over_h
+        let out = model.simulate(&d, &opts).unwrap();
+        assert_eq!(out.metrics.min_clearance_over_h, -1.0);
+        let nearest = |points: &[[f64; 3]]| {
+            let corner = |k: usize| Vector3::from(points[k]);
+            let centreline: Vec<_> = (0..points.len() / 4)
+                .map(|e| {
+                    let k = 4 * e;
+                    (
+                        (corner(k) + corner(k + 3)) / 2.0,
+                        (corner(k + 1) + corner(k + 2)) / 2.0,
+                    )
+                })
+                .collect();
+            let n = centreline.len();
+            (0..n)
+                .flat_map(|i| (i + 4..n).map(move |j| (i, j)))
+                .map(|(i, j)| {
+                    let ((a, b), (p, q)) = (centreline[i], centreline[j]);
+                    segment_distance(&a, &b, &p, &q)
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        let nearest = out
+            .frames
+            .iter()
+            .map(|(_, f)| nearest(&f.points))
+            .fold(f64::INFINITY, f64::min);
+        nearest / d.thickness()
     };
     let (with, without) = (closest(true), closest(false));
     assert!((0.75..1.0).contains(&with), "with the barrier: {with} h");
     assert!(without < 0.5, "without: {without} h");
+}
+
+/// The surrogate's clearance is that of the film's mid-surfaces, not of its centrelines: on the
+/// flat finger-shaped film (flaps 0.06 W apart, W = 5 mm, h = 0.185 mm) it is the cuts' width,
+/// 0.3 mm = 1.62 h (to 1e-12), where the flaps' centrelines are 1.77 mm apart. An outer flap
+/// turned on edge (90° about its axis) and moved sideways until its mid-surface stands half a
+/// cut from the central flap's edge: the clearance is half the cut, 0.81 h, below contact.
+#[test]
+fn surrogate_clearance_is_between_mid_surfaces() {
+    use magswim::rod::{RodBody, RodState};
+    let d = common::design("designs/finger-shaped.toml", &[]);
+    let rod = common::surrogate(&[]);
+    let body = RodBody::new(&d, &rod.settings);
+    let mut q = RodState::reference(&body, nalgebra::Rotation3::identity());
+    let gap = 0.06 * d.width();
+    let clearance = q.min_clearance(&body);
+    assert!(
+        (clearance / gap - 1.0).abs() < 1e-12,
+        "{clearance} vs the cut {gap}"
+    );
+    // The flap on the +y side on edge, its centreline moved by half its width and half the cut
+    // towards the centre.
+    let w_flap = body
+        .segs
+        .iter()
+        .map(|s| s.width)
+        .fold(f64::INFINITY, f64::min);
+    let turn =
+        nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2);
+    let shift = Vector3::new(0.0, -0.5 * (w_flap + gap), 0.0);
+    let outer: Vec<usize> = (0..body.segs.len())
+        .filter(|&e| {
+            let s = &body.segs[e];
+            s.width < d.width() && q.x[s.a].y > 0.5 * d.width() - w_flap
+        })
+        .collect();
+    assert!(!outer.is_empty());
+    for &e in &outer {
+        q.r[e] = turn * q.r[e];
+    }
+    let moved: std::collections::BTreeSet<usize> = outer
+        .iter()
+        .flat_map(|&e| [body.segs[e].a, body.segs[e].b])
+        .collect();
+    for &n in &moved {
+        q.x[n] += shift;
+    }
+    let clearance = q.min_clearance(&body);
+    assert!(
+        (clearance / (0.5 * gap) - 1.0).abs() < 1e-12 && clearance < d.thickness(),
+        "{clearance} vs half the cut {}",
+        0.5 * gap
+    );
 }

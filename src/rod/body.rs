@@ -71,7 +71,8 @@ pub struct RodBody {
     pub segs: Vec<SegmentData>,
     pub bends: Vec<Bend>,
     pub joints: Vec<Joint>,
-    /// Segment pairs far enough apart along the body to count as non-adjacent for self-contact.
+    /// Segment pairs far enough apart along the body to count as non-adjacent for self-contact
+    /// (their mid-surfaces' distance is the clearance, [`crate::rod::RodState::min_clearance`]).
     pub contact_pairs: Vec<(usize, usize)>,
     /// Rod ends at x = 0 and at x = L, for clamping.
     pub ends: (Vec<RodEnd>, Vec<RodEnd>),
@@ -223,7 +224,9 @@ impl Builder<'_> {
         self.body.ends = (starts, vec![(base_end, base_seg_end)]);
     }
 
-    /// Arc-length distances between segment midpoints along the network (Floyd–Warshall).
+    /// Arc-length distances between segment midpoints along the network (Floyd–Warshall). A
+    /// joint counts as the half-lengths of the two segments it connects: its offset lies within
+    /// the parent's width, so a flap's root touches the base's mid-surface.
     fn contact_pairs(&mut self) {
         let segs = &self.body.segs;
         let n = segs.len();
@@ -231,21 +234,11 @@ impl Builder<'_> {
         for i in 0..n {
             d[i * n + i] = 0.0;
         }
-        let mut link = |a: usize, b: usize, len: f64| {
-            d[a * n + b] = d[a * n + b].min(len);
-            d[b * n + a] = d[b * n + a].min(len);
-        };
         for bd in &self.body.bends {
-            let extra = self
-                .body
-                .joints
-                .iter()
-                .find(|j| {
-                    (j.parent_seg == bd.b || j.parent_seg == bd.a)
-                        && (segs[bd.a].b == j.child_node || segs[bd.b].b == j.child_node)
-                })
-                .map_or(0.0, |j| j.offset.norm());
-            link(bd.a, bd.b, 0.5 * (segs[bd.a].l0 + segs[bd.b].l0) + extra);
+            let len = 0.5 * (segs[bd.a].l0 + segs[bd.b].l0);
+            for (a, b) in [(bd.a, bd.b), (bd.b, bd.a)] {
+                d[a * n + b] = d[a * n + b].min(len);
+            }
         }
         for k in 0..n {
             for i in 0..n {

@@ -8,6 +8,7 @@
 //! free (stepper.rs); statics use pseudo-transient continuation (statics.rs).
 pub mod assembly;
 pub mod body;
+pub mod clearance;
 pub mod drag;
 pub mod energy;
 pub mod film_drag;

@@ -1,6 +1,7 @@
 //! Configuration of the rod network: node positions and segment frames.
 use crate::numerics::so3::exp;
 use crate::rod::body::RodBody;
+use crate::rod::clearance;
 use nalgebra::{Rotation3, Vector3};
 
 /// Node positions [m] and segment frames R = [t d_y d_z] (body frame → lab).
@@ -72,74 +73,45 @@ impl RodState {
                 .all(|r| r.matrix().iter().all(|c| c.is_finite()))
     }
 
-    /// Smallest centreline distance between non-adjacent segments [m] (∞ if none are listed).
+    /// Smallest distance between the mid-surfaces of non-adjacent segments [m] (∞ if none are
+    /// listed): each segment a parallelogram, its centreline swept by its width along its
+    /// frame's d_y ([`clearance::parallelogram_distance`]). A film's edges touch before its
+    /// centrelines come within a thickness: a flap rolling over its neighbour, or a wide film
+    /// curling across its width.
     pub fn min_clearance(&self, body: &RodBody) -> f64 {
-        body.contact_pairs
+        let quads: Vec<[Vector3<f64>; 4]> = body
+            .segs
+            .iter()
+            .zip(&self.r)
+            .map(|(s, r)| {
+                let half = r * Vector3::new(0.0, 0.5 * s.width, 0.0);
+                let (a, b) = (self.x[s.a], self.x[s.b]);
+                [a - half, b - half, b + half, a + half]
+            })
+            .collect();
+        // A pair's centreline distance bounds its mid-surfaces' distance from above, and less
+        // both half-widths from below: the exact distance is needed only where the lower bound
+        // is under the best upper bound.
+        let bounds: Vec<(f64, f64)> = body
+            .contact_pairs
             .iter()
             .map(|&(i, j)| {
                 let (si, sj) = (&body.segs[i], &body.segs[j]);
-                segment_distance(&self.x[si.a], &self.x[si.b], &self.x[sj.a], &self.x[sj.b])
+                let d = clearance::segment_distance(
+                    &self.x[si.a],
+                    &self.x[si.b],
+                    &self.x[sj.a],
+                    &self.x[sj.b],
+                );
+                (d - 0.5 * (si.width + sj.width), d)
             })
-            .fold(f64::INFINITY, f64::min)
-    }
-}
-
-/// Closest distance between segments [p0, p1] and [q0, q1] (Ericson 2005, §5.1.9).
-pub fn segment_distance(
-    p0: &Vector3<f64>,
-    p1: &Vector3<f64>,
-    q0: &Vector3<f64>,
-    q1: &Vector3<f64>,
-) -> f64 {
-    let (d1, d2, r) = (p1 - p0, q1 - q0, p0 - q0);
-    let (a, e, f) = (d1.norm_squared(), d2.norm_squared(), d2.dot(&r));
-    let c = d1.dot(&r);
-    let b = d1.dot(&d2);
-    let denom = a * e - b * b;
-    let mut s = if denom > 1e-30 {
-        ((b * f - c * e) / denom).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let mut t = (b * s + f) / e;
-    if t < 0.0 {
-        t = 0.0;
-        s = (-c / a).clamp(0.0, 1.0);
-    } else if t > 1.0 {
-        t = 1.0;
-        s = ((b - c) / a).clamp(0.0, 1.0);
-    }
-    ((p0 + d1 * s) - (q0 + d2 * t)).norm()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn segment_distance_cases() {
-        let v = |x: f64, y: f64, z: f64| Vector3::new(x, y, z);
-        // Crossing skew lines 1 apart.
-        assert!(
-            (segment_distance(
-                &v(-1., 0., 0.),
-                &v(1., 0., 0.),
-                &v(0., -1., 1.),
-                &v(0., 1., 1.)
-            ) - 1.0)
-                .abs()
-                < 1e-15
-        );
-        // Parallel, offset beyond the end: distance between end points.
-        assert!(
-            (segment_distance(
-                &v(0., 0., 0.),
-                &v(1., 0., 0.),
-                &v(2., 1., 0.),
-                &v(3., 1., 0.)
-            ) - 2f64.sqrt())
-            .abs()
-                < 1e-15
-        );
+            .collect();
+        let mut best = bounds.iter().map(|b| b.1).fold(f64::INFINITY, f64::min);
+        for (&(i, j), &(lower, _)) in body.contact_pairs.iter().zip(&bounds) {
+            if lower < best {
+                best = best.min(clearance::parallelogram_distance(&quads[i], &quads[j]));
+            }
+        }
+        best
     }
 }
