@@ -49,6 +49,39 @@ fn slender_swimmer_agrees_in_direction_and_within_a_factor() {
     );
 }
 
+/// The field-induced ribbon at (Mn 100, Fn 5): its unmagnetized middle lags the ends, which the
+/// field turns, until the twist's torque carries its drag (175° behind on the full model). With
+/// the trapezoidal stiffening of the twist the film surrogate's middle settles too (181°) and it
+/// swims steadily at 1.38× the full model (seen 0.0325 against 0.0235); with G J τ alone its
+/// twist runs away, winding two helicoids of opposite hands, and it is floppy (seen 0.0002).
+/// Stated: both steady, the ratio within [1, 1.6]; without the term floppy.
+#[test]
+fn field_induced_ribbon_twists_as_the_shell_does() {
+    let mut d = common::design("designs/field-induced.toml", &[]);
+    d.set_fn(5.0).unwrap();
+    d.set_mn(100.0).unwrap();
+    let film = |trapezoidal: bool| {
+        run(
+            &common::surrogate(&[
+                "hydrodynamics=\"film\"",
+                &format!("trapezoidal_twist={trapezoidal}"),
+            ]),
+            &d,
+            3,
+        )
+    };
+    let (with, with_status) = film(true);
+    let (without, without_status) = film(false);
+    let (shell, shell_status) = run(&full(&[]), &d, 3);
+    assert_eq!(shell_status, SimStatus::Steady);
+    assert_eq!(with_status, SimStatus::Steady);
+    assert_eq!(without_status, SimStatus::Floppy, "{without}");
+    assert!(
+        (1.0..1.6).contains(&(with / shell)),
+        "film surrogate {with}, full {shell}"
+    );
+}
+
 /// blpc converges at second order in the time step (BDF2): successive differences at 25, 50,
 /// 100 steps per cycle fall by at least 3× (4× for an exact second-order scheme). The turn and
 /// error controls are lifted (at 25 steps per cycle the head turns 0.25 rad a step, and the
