@@ -57,6 +57,21 @@ pub fn parallelogram_distance(p: &[Vector3<f64>; 4], q: &[Vector3<f64>; 4]) -> f
     best
 }
 
+/// Gap between the extents of two pieces along `axis` (any nonzero direction; 0 if they
+/// overlap): a lower bound on their distance.
+pub fn axis_gap(p: &[Vector3<f64>; 4], q: &[Vector3<f64>; 4], axis: &Vector3<f64>) -> f64 {
+    let u = axis.normalize();
+    let extent = |c: &[Vector3<f64>; 4]| {
+        c.iter()
+            .map(|v| v.dot(&u))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                (lo.min(x), hi.max(x))
+            })
+    };
+    let ((p0, p1), (q0, q1)) = (extent(p), extent(q));
+    (q0 - p1).max(p0 - q1).max(0.0)
+}
+
 /// (s, t) with p − f[0] = s (f[1] − f[0]) + t (f[3] − f[0]) + k n, and the unit normal n; `None`
 /// for a degenerate face.
 fn face_coordinates(p: &Vector3<f64>, f: &[Vector3<f64>; 4]) -> Option<(f64, f64, Vector3<f64>)> {
@@ -148,5 +163,14 @@ mod tests {
         // 0.25 above the base's centre.
         let tilted = square(v(0.5, 0.5, 0.25), v(0.3, 0.0, 0.5), v(0.0, 0.3, 0.5));
         assert!((parallelogram_distance(&base, &tilted) - 0.25).abs() < 1e-15);
+        // The separating-axis gap: exact for the coplanar pair along x, 0 where the extents
+        // overlap, and never above the distance.
+        assert!((axis_gap(&base, &beside, &v(2., 0., 0.)) - 0.2).abs() < 1e-15);
+        assert_eq!(axis_gap(&base, &above, &v(1., 0., 0.)), 0.0);
+        for q in [&above, &beside, &through, &edge_on, &tilted] {
+            for axis in [v(1., 0., 0.), v(0., 1., 0.), v(0., 0., 1.), v(1., 2., -0.5)] {
+                assert!(axis_gap(&base, q, &axis) <= parallelogram_distance(&base, q) + 1e-15);
+            }
+        }
     }
 }

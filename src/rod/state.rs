@@ -89,9 +89,11 @@ impl RodState {
                 [a - half, b - half, b + half, a + half]
             })
             .collect();
-        // A pair's centreline distance bounds its mid-surfaces' distance from above, and less
-        // both half-widths from below: the exact distance is needed only where the lower bound
-        // is under the best upper bound.
+        // A pair's centreline distance bounds its mid-surfaces' distance from above. From below:
+        // the centreline distance less both half-widths, and the gap between the two pieces'
+        // extents along either centreline (a separating axis; on a wide film the one that
+        // counts). The exact distance is needed only where the lower bound is under the best
+        // upper bound.
         let bounds: Vec<(f64, f64)> = body
             .contact_pairs
             .iter()
@@ -103,7 +105,18 @@ impl RodState {
                     &self.x[sj.a],
                     &self.x[sj.b],
                 );
-                (d - 0.5 * (si.width + sj.width), d)
+                let lower = (d - 0.5 * (si.width + sj.width))
+                    .max(clearance::axis_gap(
+                        &quads[i],
+                        &quads[j],
+                        &(self.x[si.b] - self.x[si.a]),
+                    ))
+                    .max(clearance::axis_gap(
+                        &quads[i],
+                        &quads[j],
+                        &(self.x[sj.b] - self.x[sj.a]),
+                    ));
+                (lower, d)
             })
             .collect();
         let mut best = bounds.iter().map(|b| b.1).fold(f64::INFINITY, f64::min);
