@@ -29,10 +29,7 @@ fn run(model: &dyn Simulator, design: &magswim::design::Design, cycles: usize) -
 /// twist fix the full model gave 0.0307.)
 #[test]
 fn slender_swimmer_agrees_in_direction_and_within_a_factor() {
-    let d = common::design("designs/drag-induced.toml", &[]);
-    let mut d = d;
-    d.set_fn(0.5).unwrap();
-    d.set_mn(50.0).unwrap();
+    let d = common::design_at("designs/drag-induced.toml", 50.0, 0.5);
     let (rft, rft_status) = run(&common::surrogate(&[]), &d, 4);
     let (film, film_status) = run(&common::surrogate(&["hydrodynamics=\"film\""]), &d, 4);
     let (shell, shell_status) = run(&full(&["element_size_over_l=0.1"]), &d, 3);
@@ -57,9 +54,7 @@ fn slender_swimmer_agrees_in_direction_and_within_a_factor() {
 /// Stated: both steady, the ratio within [1, 1.6]; without the term floppy.
 #[test]
 fn field_induced_ribbon_twists_as_the_shell_does() {
-    let mut d = common::design("designs/field-induced.toml", &[]);
-    d.set_fn(5.0).unwrap();
-    d.set_mn(100.0).unwrap();
+    let d = common::design_at("designs/field-induced.toml", 100.0, 5.0);
     let film = |trapezoidal: bool| {
         run(
             &common::surrogate(&[
@@ -88,9 +83,7 @@ fn field_induced_ribbon_twists_as_the_shell_does() {
 /// controls would refine those steps): this measures the scheme's own order.
 #[test]
 fn blpc_converges_in_the_time_step() {
-    let mut d = common::design("designs/drag-induced.toml", &[]);
-    d.set_fn(0.5).unwrap();
-    d.set_mn(50.0).unwrap();
+    let d = common::design_at("designs/drag-induced.toml", 50.0, 0.5);
     let b: Vec<f64> = [25, 50, 100]
         .iter()
         .map(|n| {
@@ -200,9 +193,7 @@ fn every_part_is_resolved_and_the_slender_finger_runs() {
 /// at every step size: the run ended `diverged` at t = 0.274 s.
 #[test]
 fn strongly_twisted_ribbon_coils_instead_of_diverging() {
-    let mut d = common::design("designs/drag-induced.toml", &[]);
-    d.set_mn(300.0).unwrap();
-    d.set_fn(15.0).unwrap();
+    let d = common::design_at("designs/drag-induced.toml", 300.0, 15.0);
     let out = full(&[])
         .simulate(
             &d,

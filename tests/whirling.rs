@@ -54,9 +54,7 @@ fn tail_deflection(out: &SimOutcome, design: &Design, frames_per_cycle: usize) -
 /// The drag-induced swimmer at Mn 500 (the head follows the field: lag below 5°, seen 1.5°)
 /// and Fn = `fn_`, for `cycles` cycles on `model`: per-cycle tail deflections.
 fn run(model: &dyn Simulator, frames: usize, fn_: f64, cycles: usize) -> Vec<f64> {
-    let mut d = common::design("designs/drag-induced.toml", &[]);
-    d.set_mn(500.0).unwrap();
-    d.set_fn(fn_).unwrap();
+    let d = common::design_at("designs/drag-induced.toml", 500.0, fn_);
     let out = model
         .simulate(
             &d,

@@ -62,7 +62,7 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
     for pair in args.paired.chunks(2) {
         rows.extend(paired_rows(&pair[0], &pair[1])?);
     }
-    let agreement_all = agreement(&rows);
+    let all = agreement(&rows);
     // The blpc of a run that stops early (self-contact) or does not swim is not a steady
     // speed: the agreement over the rows that swim to the end on both models, beside it.
     let swimming: Vec<_> = rows
@@ -70,15 +70,14 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
         .filter(|r| r.surrogate_status.swims() && r.full_status.swims())
         .cloned()
         .collect();
-    let agreement_swimming = agreement(&swimming);
+    let swimming = agreement(&swimming);
     let summary = json!({
         "cycles": cycles,
         "rows": rows,
-        "agreement": agreement_all,
-        "agreement_where_both_swim": agreement_swimming,
+        "agreement": all,
+        "agreement_where_both_swim": swimming,
     });
-    let agreement = agreement_all;
-    let od = stage(args.out.as_deref(), |od| write_files(&rows, &agreement, od))?;
+    let od = stage(args.out.as_deref(), |od| write_files(&rows, &all, od))?;
     finish(od, &summary, args.json, || {
         let mut text = format!(
             "{:<50} {:>10} {:>12} {:>10} {:>12} {:>9}",
@@ -97,13 +96,13 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
         }
         text + &format!(
             "\nagreement over {} designs: {}, same direction {:.0} % ({:.0} % where both swim), same status {:.0} %\nwhere both swim to the end (steady or unsteady), {} designs: {}",
-            agreement.designs,
-            ratios(&agreement),
-            100.0 * agreement.same_direction,
-            100.0 * agreement.same_direction_where_both_swim,
-            100.0 * agreement.same_status,
-            agreement_swimming.designs,
-            ratios(&agreement_swimming),
+            all.designs,
+            ratios(&all),
+            100.0 * all.same_direction,
+            100.0 * all.same_direction_where_both_swim,
+            100.0 * all.same_status,
+            swimming.designs,
+            ratios(&swimming),
         )
     })
 }

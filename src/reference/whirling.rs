@@ -62,6 +62,7 @@
 //! nalgebra's real Schur form. The critical spin is where the largest Re σ crosses zero, found
 //! by stepping ω up by 5 % from ζ_r ω ℓ²/A₁ = 1/2 and bisecting the first crossing.
 use crate::design::Design;
+use crate::numerics::quadrature::gauss_legendre;
 use crate::rod::{RodBody, RodSettings};
 use nalgebra::{DMatrix, Matrix2};
 use std::f64::consts::PI;
@@ -178,19 +179,26 @@ impl TwirlingRod {
         let gamma = self.spin_drag * omega * l * l / a1;
         let frame = omega * self.time_unit();
         let (x, d1) = chebyshev(n);
-        // Base twist: φ(x) = ℓ ∫₀ˣ τ and T ℓ²/A₁ = (χ ω ℓ³/A₁) ∫ₓ¹ τ, τ in units of 1/ℓ.
+        // Base twist: φ(x) = ℓ ∫₀ˣ τ and T ℓ²/A₁ = (χ ω ℓ³/A₁) ∫ₓ¹ τ, τ in units of 1/ℓ (a
+        // smooth integrand: 16 Gauss–Legendre points integrate it to roundoff).
+        let rule = gauss_legendre(16);
         let tau = |x: f64| self.twist_rate(-self.spin_drag * omega * l * (1.0 - x)) * l;
-        let phis: Vec<f64> = x.iter().map(|&x| simpson(&tau, 0.0, x)).collect();
-        let tensions: Vec<f64> = x
-            .iter()
-            .map(|&x| self.thrust * omega * l * l / a1 * simpson(&tau, x, 1.0))
-            .collect();
+        let integral = |a: f64, b: f64| {
+            let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+            rule.iter()
+                .map(|&(t, w)| w * tau(mid + half * t))
+                .sum::<f64>()
+                * half
+        };
         let (k1, k2) = (on_both(&d1), on_both(&(&d1 * &d1)));
         let k3 = on_both(&(&d1 * &d1 * &d1));
         let j = Matrix2::new(0.0, -1.0, 1.0, 0.0);
-        let frames: Vec<Matrix2<f64>> = phis
+        let frames: Vec<Matrix2<f64>> = x
             .iter()
-            .map(|phi| Matrix2::new(phi.cos(), -phi.sin(), phi.sin(), phi.cos()))
+            .map(|&x| {
+                let phi = integral(0.0, x);
+                Matrix2::new(phi.cos(), -phi.sin(), phi.sin(), phi.cos())
+            })
             .collect();
         let along = |w1: f64, w2: f64| -> Vec<Matrix2<f64>> {
             let diag = Matrix2::new(w1, 0.0, 0.0, w2);
@@ -206,12 +214,9 @@ impl TwirlingRod {
             .map(|d| d.try_inverse().expect("positive drag"))
             .collect();
         let axial = pointwise(&scalar(&|x| -gamma * (1.0 - x)));
-        let tension = pointwise(
-            &tensions
-                .iter()
-                .map(|t| Matrix2::identity() * *t)
-                .collect::<Vec<_>>(),
-        );
+        let tension = pointwise(&scalar(&|x| {
+            self.thrust * omega * l * l / a1 * integral(x, 1.0)
+        }));
         // 𝔻⁻¹ {T u'' + J[(𝔸 J u'')'' + (N u'')']} − Ω J u.
         let force = &tension * &k2 + &jb * (&k2 * &stiffness * &jb * &k2 + &k1 * &axial * &k2);
         let op = pointwise(&mobility) * force - &jb * frame;
@@ -300,16 +305,6 @@ impl TwirlingRod {
         }
         Some(0.5 * (lo + hi))
     }
-}
-
-/// ∫ₐᵇ f by composite Simpson's rule on 64 intervals (the base state's smooth integrands).
-fn simpson(f: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
-    const N: usize = 64;
-    let h = (b - a) / N as f64;
-    let inner: f64 = (1..N)
-        .map(|k| f(a + k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 })
-        .sum();
-    (f(a) + f(b) + inner) * h / 3.0
 }
 
 /// The whirling threshold of a design with a magnetized head and a passive tail, as the fluid

@@ -37,14 +37,8 @@ pub fn surface(body: &RodBody, q: &RodState) -> Surface {
     let mut mag = Vec::new();
     let mut part = Vec::new();
     for (e, s) in body.segs.iter().enumerate() {
-        let half = q.r[e] * Vector3::new(0.0, 0.5 * s.width, 0.0);
         let k = pd.points.len();
-        for p in [
-            q.x[s.a] - half,
-            q.x[s.b] - half,
-            q.x[s.b] + half,
-            q.x[s.a] + half,
-        ] {
+        for p in q.mid_surface(body, e) {
             pd.points.push([p.x, p.y, p.z]);
         }
         pd.polygons.push(vec![k, k + 1, k + 2, k + 3]);

@@ -73,21 +73,23 @@ impl RodState {
                 .all(|r| r.matrix().iter().all(|c| c.is_finite()))
     }
 
+    /// Mid-surface of segment `e`: its centreline swept by its width along its frame's d_y,
+    /// corners (x_a − w/2 d_y, x_b − w/2 d_y, x_b + w/2 d_y, x_a + w/2 d_y).
+    pub fn mid_surface(&self, body: &RodBody, e: usize) -> [Vector3<f64>; 4] {
+        let s = &body.segs[e];
+        let half = self.r[e] * Vector3::new(0.0, 0.5 * s.width, 0.0);
+        let (a, b) = (self.x[s.a], self.x[s.b]);
+        [a - half, b - half, b + half, a + half]
+    }
+
     /// Smallest distance between the mid-surfaces of non-adjacent segments [m] (∞ if none are
     /// listed): each segment a parallelogram, its centreline swept by its width along its
-    /// frame's d_y ([`clearance::parallelogram_distance`]). A film's edges touch before its
+    /// frame's d_y ([`Self::mid_surface`], [`clearance::parallelogram_distance`]). A film's edges touch before its
     /// centrelines come within a thickness: a flap rolling over its neighbour, or a wide film
     /// curling across its width.
     pub fn min_clearance(&self, body: &RodBody) -> f64 {
-        let quads: Vec<[Vector3<f64>; 4]> = body
-            .segs
-            .iter()
-            .zip(&self.r)
-            .map(|(s, r)| {
-                let half = r * Vector3::new(0.0, 0.5 * s.width, 0.0);
-                let (a, b) = (self.x[s.a], self.x[s.b]);
-                [a - half, b - half, b + half, a + half]
-            })
+        let quads: Vec<_> = (0..body.segs.len())
+            .map(|e| self.mid_surface(body, e))
             .collect();
         // A pair's centreline distance bounds its mid-surfaces' distance from above. From below:
         // the centreline distance less both half-widths, and the gap between the two pieces'

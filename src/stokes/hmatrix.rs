@@ -165,13 +165,12 @@ impl HMatrix {
             }
             yp
         });
-        y.fill(0.0);
+        let mut total = vec![0.0; n];
         for yp in &partial {
-            for (k, &i) in self.perm.iter().enumerate() {
-                for p in 0..3 {
-                    y[3 * i + p] += yp[3 * k + p];
-                }
-            }
+            total.iter_mut().zip(yp).for_each(|(t, v)| *t += v);
+        }
+        for (k, &i) in self.perm.iter().enumerate() {
+            y[3 * i..3 * i + 3].copy_from_slice(&total[3 * k..3 * k + 3]);
         }
     }
 

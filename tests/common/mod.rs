@@ -16,6 +16,14 @@ pub fn design(rel: &str, sets: &[&str]) -> Design {
     load_design(&repo(rel), &sets).expect("design loads")
 }
 
+/// A design of the repository at magnetic number `mn` and fluid number `fn_`.
+pub fn design_at(rel: &str, mn: f64, fn_: f64) -> Design {
+    let mut d = design(rel, &[]);
+    d.set_mn(mn).expect("Mn in range");
+    d.set_fn(fn_).expect("Fn in range");
+    d
+}
+
 /// The surrogate with `surrogate.*` overrides (without the prefix).
 pub fn surrogate(sets: &[&str]) -> RodModel {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
