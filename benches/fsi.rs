@@ -76,7 +76,7 @@ fn film_kernels(c: &mut Criterion) {
     g.sample_size(20);
     let mut mt = faer::Mat::zeros(n, n);
     g.bench_function("collocation fill", |b| {
-        b.iter(|| film.fill_collocation_transposed(&fluid, &mesh.nodes, &mut mt))
+        b.iter(|| film.fill_collocation_transposed(&fluid, &mesh.nodes, &mut mt, None))
     });
     let single = mt.as_ref().map(|v| *v as f32);
     let inverse = film.mass_inverse().unwrap();

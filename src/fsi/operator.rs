@@ -437,7 +437,7 @@ mod tests {
         let fluid = Stokeslets::free(film.blob(), 1.0);
         let n = 3 * x.len();
         let mut mt = Mat::zeros(n, n);
-        film.fill_collocation_transposed(&fluid, &x, &mut mt);
+        film.fill_collocation_transposed(&fluid, &x, &mut mt, None);
         let single = mt.as_ref().map(|v| *v as f32);
         let jac = Jacobian {
             alpha: 37.0,

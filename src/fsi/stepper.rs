@@ -236,12 +236,17 @@ impl<'a> FsiStepper<'a> {
             }
         }
         match &self.film {
-            Some(film) => {
-                film.fill_collocation_transposed(&self.fluid, &self.y, &mut self.mobility)
+            Some(film) => film.fill_collocation_transposed(
+                &self.fluid,
+                &self.y,
+                &mut self.mobility,
+                Some(&mut self.single),
+            ),
+            None => {
+                self.fluid.fill_mobility(&self.y, &mut self.mobility);
+                to_single(self.mobility.as_ref(), self.single.as_mut(), self.opts.par);
             }
-            None => self.fluid.fill_mobility(&self.y, &mut self.mobility),
         }
-        to_single(self.mobility.as_ref(), self.single.as_mut(), self.opts.par);
         let tol = self.opts.newton_tol * self.opts.length;
         let mut last = f64::INFINITY;
         for it in 0..self.opts.newton_max_iter {

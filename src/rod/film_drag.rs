@@ -175,7 +175,7 @@ impl FilmDrag {
     pub fn resistance(&self, q: &RodState, w: &mut FilmWork) -> Result<Mat<f64>, String> {
         let (x, d) = self.points(q);
         self.quad
-            .fill_collocation_transposed(&self.fluid, &x, &mut w.mt);
+            .fill_collocation_transposed(&self.fluid, &x, &mut w.mt, None);
         w.lu.lu.copy_from(w.mt.transpose());
         w.lu.factor()
             .map_err(|p| format!("carried mesh: singular collocation ({p:?})"))?;

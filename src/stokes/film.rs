@@ -37,6 +37,7 @@
 //!   point per vertex: its s-weighted hat moment at the moment's centroid, which is exact to
 //!   O((h/r)²) of that contribution.
 use super::Stokeslets;
+use super::stokeslet::{Coefficients, Points};
 use crate::numerics::parallel::{self, Par};
 use crate::numerics::quadrature::gauss_legendre;
 use crate::numerics::sparse::{SolveError, SparseFactor, SparseLu};
@@ -83,9 +84,11 @@ enum Zone {
 struct Configuration {
     areas: Vec<f64>,
     centroids: Vec<Vector3<f64>>,
-    /// Per triangle and vertex: the moment's point and weight ∫_t φ_k s dA.
-    moment_points: Vec<[(Vector3<f64>, f64); 3]>,
-    far_points: Vec<Vector3<f64>>,
+    /// Per triangle t and vertex k (at 3t + k): the moment's point and weight ∫_t φ_k s dA.
+    moment_points: Points,
+    moment_weights: Vec<f64>,
+    /// Per node: the point and weight of all its triangles' moments.
+    far_points: Points,
     far_weights: Vec<f64>,
 }
 
@@ -95,9 +98,13 @@ struct RowScratch {
     row: Vec<Matrix3<f64>>,
     /// How each triangle is integrated for the row's target.
     zone: Vec<Zone>,
-    /// Whether a node has a far triangle, and the weight its far point carries.
-    far: Vec<bool>,
+    /// The number of a node's triangles nearer than the far zone, and the weight its far point
+    /// carries.
+    near: Vec<u32>,
     weight: Vec<f64>,
+    /// The quadrature points of one triangle, and the kernel at a run of points.
+    points: Points,
+    kernel: Coefficients,
 }
 
 impl RowScratch {
@@ -105,8 +112,10 @@ impl RowScratch {
         RowScratch {
             row: vec![Matrix3::zeros(); nodes],
             zone: vec![Zone::Far; triangles],
-            far: vec![false; nodes],
+            near: vec![0; nodes],
             weight: vec![0.0; nodes],
+            points: Points::default(),
+            kernel: Coefficients::default(),
         }
     }
 }
@@ -132,6 +141,8 @@ pub struct FilmQuadrature {
     moments: Vec<[(f64, [f64; 3]); 3]>,
     /// m_j = ∫ φ_j s dA over the reference film [m²].
     pub node_weight: Vec<f64>,
+    /// The number of triangles of each node.
+    node_triangles: Vec<u32>,
     /// The factored s-weighted mass matrix G (one component; the same for x, y, z).
     mass: SparseFactor,
     /// Per triangle, ∫_t φ_j φ_k s dA / A_t (j, k its vertices): the mass matrix at any
@@ -244,18 +255,37 @@ impl FilmQuadrature {
                 .collect();
             edges.iter().sum::<f64>() / edges.len().max(1) as f64
         };
-        let s = |y: &Vector3<f64>| {
-            let d = boundary
-                .iter()
-                .map(|&(a, b)| segment_distance(y, &reference[a], &reference[b]))
-                .fold(f64::INFINITY, f64::min);
-            (mean_edge / d.max(1e-300)).sqrt()
+        let edge_distance = |y: &Vector3<f64>, (a, b): (usize, usize)| {
+            segment_distance(y, &reference[a], &reference[b])
         };
+        // s at the points of triangle t: only the boundary edges within d(c) + 2R of its
+        // centroid c (R its circumradius about c) can be nearest to a point of t, since
+        // |d(y) − d(c)| ≤ R there; the same minimum as over every edge.
         let weigh = |t: &[usize; 3], rule: Vec<QPoint>| -> Vec<QPoint> {
+            let c = (reference[t[0]] + reference[t[1]] + reference[t[2]]) / 3.0;
+            let r = t
+                .iter()
+                .map(|&v| (reference[v] - c).norm())
+                .fold(0.0, f64::max);
+            let to_c: Vec<f64> = boundary.iter().map(|&e| edge_distance(&c, e)).collect();
+            let reach = to_c.iter().fold(f64::INFINITY, |m, &d| m.min(d)) + 2.0 * r;
+            let near: Vec<(usize, usize)> = boundary
+                .iter()
+                .zip(&to_c)
+                .filter(|(_, d)| **d <= reach)
+                .map(|(e, _)| *e)
+                .collect();
             rule.into_iter()
-                .map(|q| QPoint {
-                    bary: q.bary,
-                    w: q.w * s(&point(reference, t, &q.bary)),
+                .map(|q| {
+                    let y = point(reference, t, &q.bary);
+                    let d = near
+                        .iter()
+                        .map(|&e| edge_distance(&y, e))
+                        .fold(f64::INFINITY, f64::min);
+                    QPoint {
+                        bary: q.bary,
+                        w: q.w * (mean_edge / d.max(1e-300)).sqrt(),
+                    }
                 })
                 .collect()
         };
@@ -330,6 +360,10 @@ impl FilmQuadrature {
             }
         }
         let mass = SparseLu::new(n, &entries)?.factor(&values)?;
+        let mut node_triangles = vec![0; n];
+        for &v in triangles.iter().flatten() {
+            node_triangles[v] += 1;
+        }
         let film_area: f64 = ref_area.iter().sum();
         Ok(FilmQuadrature {
             reach: (NEAR * mean_edge).max(NEAR_SIZE * film_area.sqrt()),
@@ -339,6 +373,7 @@ impl FilmQuadrature {
             apex,
             moments,
             node_weight,
+            node_triangles,
             mass,
             local_mass,
             mean_edge,
@@ -360,28 +395,28 @@ impl FilmQuadrature {
             .iter()
             .map(|t| (x[t[0]] + x[t[1]] + x[t[2]]) / 3.0)
             .collect();
-        let mut moment_points = Vec::with_capacity(self.triangles.len());
+        let mut moment_points = Points::default();
+        let mut moment_weights = Vec::with_capacity(3 * self.triangles.len());
         let (mut sum, mut far_weights) = (vec![Vector3::zeros(); n], vec![0.0; n]);
         for ((t, tri), a) in self.triangles.iter().enumerate().zip(&areas) {
-            let mut pts = [(Vector3::zeros(), 0.0); 3];
-            for (k, p) in pts.iter_mut().enumerate() {
+            for (k, &v) in tri.iter().enumerate() {
                 let (m, c) = self.moments[t][k];
                 let (y, w) = (point(x, tri, &c), m * a);
-                *p = (y, w);
-                sum[tri[k]] += y * w;
-                far_weights[tri[k]] += w;
+                moment_points.push(&y);
+                moment_weights.push(w);
+                sum[v] += y * w;
+                far_weights[v] += w;
             }
-            moment_points.push(pts);
         }
-        let far_points = sum
-            .iter()
-            .zip(&far_weights)
-            .map(|(s, w)| if *w > 0.0 { s / *w } else { *s })
-            .collect();
+        let mut far_points = Points::default();
+        for (s, w) in sum.iter().zip(&far_weights) {
+            far_points.push(&if *w > 0.0 { s / *w } else { *s });
+        }
         Configuration {
             areas,
             centroids,
             moment_points,
+            moment_weights,
             far_points,
             far_weights,
         }
@@ -402,12 +437,18 @@ impl FilmQuadrature {
         let RowScratch {
             row,
             zone,
-            far,
+            near,
             weight,
+            points,
+            kernel: coef,
         } = s;
         let xi = x[i];
         let (close2, reach2) = ((CLOSE * self.mean_edge).powi(2), self.reach * self.reach);
-        for (z, centroid) in zone.iter_mut().zip(&c.centroids) {
+        // Nodes with a far triangle contribute through their far point, which carries the
+        // weight of their far triangles only: that of all, less that of the nearer ones.
+        near.fill(0);
+        weight.copy_from_slice(&c.far_weights);
+        for (t, (z, centroid)) in zone.iter_mut().zip(&c.centroids).enumerate() {
             let d2 = (centroid - xi).norm_squared();
             *z = if d2 <= close2 {
                 Zone::Close
@@ -416,72 +457,98 @@ impl FilmQuadrature {
             } else {
                 Zone::Far
             };
-        }
-        // Nodes with a far triangle contribute through their far point, which carries the
-        // weight of their far triangles only.
-        far.fill(false);
-        weight.copy_from_slice(&c.far_weights);
-        for ((tri, z), moments) in self.triangles.iter().zip(zone.iter()).zip(&c.moment_points) {
-            for (&k, (_, w)) in tri.iter().zip(moments) {
-                if *z == Zone::Far {
-                    far[k] = true;
-                } else {
-                    weight[k] -= w;
+            if *z != Zone::Far {
+                for (k, &v) in self.triangles[t].iter().enumerate() {
+                    near[v] += 1;
+                    weight[v] -= c.moment_weights[3 * t + k];
                 }
             }
         }
+        // The kernel at every far point at once (a plain loop vectorizes; most nodes have one).
+        kernel.coefficients(&xi, &c.far_points, 0..row.len(), coef);
         for (k, r) in row.iter_mut().enumerate() {
             *r = Matrix3::zeros();
-            if far[k] {
-                kernel.add_block(r, &xi, &c.far_points[k], weight[k]);
+            if near[k] < self.node_triangles[k] {
+                kernel.add_point(r, (&xi, || c.far_points.at(k)), coef, k, weight[k]);
+            }
+        }
+        // Moment points of the mid zone, by runs of consecutive mid triangles.
+        let mut t = 0;
+        while t < zone.len() {
+            if zone[t] != Zone::Mid {
+                t += 1;
+                continue;
+            }
+            let start = t;
+            while t < zone.len() && zone[t] == Zone::Mid {
+                t += 1;
+            }
+            kernel.coefficients(&xi, &c.moment_points, 3 * start..3 * t, coef);
+            for (u, tri) in self.triangles[start..t].iter().enumerate() {
+                for (k, &v) in tri.iter().enumerate() {
+                    let j = 3 * (start + u) + k;
+                    let at = || c.moment_points.at(j);
+                    kernel.add_point(
+                        &mut row[v],
+                        (&xi, at),
+                        coef,
+                        j - 3 * start,
+                        c.moment_weights[j],
+                    );
+                }
             }
         }
         for (t, tri) in self.triangles.iter().enumerate() {
-            if zone[t] == Zone::Far {
-                continue;
-            }
-            if zone[t] == Zone::Mid {
-                for (k, (y, w)) in c.moment_points[t].iter().enumerate() {
-                    kernel.add_block(&mut row[tri[k]], &xi, y, *w);
-                }
+            if zone[t] != Zone::Close {
                 continue;
             }
             let rule = match tri.iter().position(|&v| v == i) {
                 Some(k) => &self.apex[t][k],
                 None => &self.near_rules[t],
             };
-            let scale = c.areas[t];
-            let mut exact = [Matrix3::zeros(); 3];
+            points.clear();
             for q in rule {
-                let g = kernel.block(&xi, &point(x, tri, &q.bary));
-                let w = q.w * scale;
-                for (e, b) in exact.iter_mut().zip(q.bary) {
-                    *e += g * (b * w);
-                }
+                points.push(&point(x, tri, &q.bary));
             }
-            for (k, e) in exact.iter().enumerate() {
-                row[tri[k]] += e;
+            kernel.coefficients(&xi, points, 0..rule.len(), coef);
+            for (j, q) in rule.iter().enumerate() {
+                let w = q.w * c.areas[t];
+                for (&v, b) in tri.iter().zip(q.bary) {
+                    kernel.add_point(&mut row[v], (&xi, || points.at(j)), coef, j, b * w);
+                }
             }
         }
     }
 
     /// The transpose Mᵀ of the collocation matrix at configuration `x` (3N × 3N: velocities at
-    /// the nodes per density coefficient), into `mt`: row block i of M (target node i) is column
-    /// block i of `mt`, written contiguously; columns in parallel with `fluid.par`. The nodal
-    /// mobility is M G⁻¹ ([`FilmQuadrature::solve_mass`]).
+    /// the nodes per density coefficient), into `mt`, and rounded to single precision into
+    /// `single` if given (in the same pass, while each column is in cache): row block i of M
+    /// (target node i) is column block i of `mt`, written contiguously; columns in parallel
+    /// with `fluid.par`. The nodal mobility is M G⁻¹ ([`FilmQuadrature::solve_mass`]).
     pub fn fill_collocation_transposed(
         &self,
         fluid: &Stokeslets,
         x: &[Vector3<f64>],
         mt: &mut Mat<f64>,
+        single: Option<&mut Mat<f32>>,
     ) {
         let n = x.len();
         if mt.nrows() != 3 * n || mt.ncols() != 3 * n {
             *mt = Mat::zeros(3 * n, 3 * n);
         }
+        let mut single = single;
+        if let Some(m) = single
+            .as_deref_mut()
+            .filter(|m| m.nrows() != 3 * n || m.ncols() != 3 * n)
+        {
+            *m = Mat::zeros(3 * n, 3 * n);
+        }
         let c = self.configuration(x);
         let scratch = || RowScratch::new(n, self.triangles.len());
-        let fill = |s: &mut RowScratch, i: usize, mut cols: MatMut<'_, f64>| {
+        let fill = |s: &mut RowScratch,
+                    i: usize,
+                    mut cols: MatMut<'_, f64>,
+                    mut low: Option<MatMut<'_, f32>>| {
             self.collocation_row(fluid, x, &c, i, s);
             for p in 0..3 {
                 let col = cols
@@ -493,19 +560,32 @@ impl FilmQuadrature {
                 for (dst, b) in col.chunks_exact_mut(3).zip(&s.row) {
                     dst.copy_from_slice(&[b[(p, 0)], b[(p, 1)], b[(p, 2)]]);
                 }
-            }
-        };
-        match parallel::kernel(fluid.par) {
-            Par::Seq => {
-                let mut s = scratch();
-                for i in 0..n {
-                    fill(&mut s, i, mt.as_mut().subcols_mut(3 * i, 3));
+                if let Some(low) = low.as_mut() {
+                    for (d, v) in low.rb_mut().col_mut(p).iter_mut().zip(col.iter()) {
+                        *d = *v as f32;
+                    }
                 }
             }
-            _ => mt
+        };
+        match (parallel::kernel(fluid.par), single) {
+            (Par::Seq, mut single) => {
+                let mut s = scratch();
+                for i in 0..n {
+                    let low = single
+                        .as_deref_mut()
+                        .map(|m| m.as_mut().subcols_mut(3 * i, 3));
+                    fill(&mut s, i, mt.as_mut().subcols_mut(3 * i, 3), low);
+                }
+            }
+            (_, Some(low)) => mt
+                .par_col_chunks_mut(3)
+                .zip(low.par_col_chunks_mut(3))
+                .enumerate()
+                .for_each_init(scratch, |s, (i, (cols, l))| fill(s, i, cols, Some(l))),
+            (_, None) => mt
                 .par_col_chunks_mut(3)
                 .enumerate()
-                .for_each_init(scratch, |s, (i, cols)| fill(s, i, cols)),
+                .for_each_init(scratch, |s, (i, cols)| fill(s, i, cols, None)),
         }
     }
 

@@ -27,6 +27,50 @@ fn kernel(r: &Vector3<f64>, eps2: f64) -> (f64, f64) {
     ((r2 + 2.0 * eps2) * b, b)
 }
 
+/// Points as three coordinate arrays, so that a kernel over them vectorizes.
+#[derive(Debug, Default, Clone)]
+pub struct Points {
+    xyz: [Vec<f64>; 3],
+}
+
+impl Points {
+    /// Empties the list, keeping its capacity.
+    pub fn clear(&mut self) {
+        self.xyz.iter_mut().for_each(Vec::clear);
+    }
+
+    /// Appends `p` [m].
+    pub fn push(&mut self, p: &Vector3<f64>) {
+        for (v, c) in self.xyz.iter_mut().zip(p.iter()) {
+            v.push(*c);
+        }
+    }
+
+    /// The number of points.
+    pub fn len(&self) -> usize {
+        self.xyz[0].len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Point `j`.
+    pub fn at(&self, j: usize) -> Vector3<f64> {
+        Vector3::new(self.xyz[0][j], self.xyz[1][j], self.xyz[2][j])
+    }
+}
+
+/// The free-space kernel of one target at a run of source points ([`Stokeslets::coefficients`]):
+/// r = x − p and (a, b) with G = a I + b r rᵀ, 1/(8πμ) included.
+#[derive(Debug, Default)]
+pub struct Coefficients {
+    r: [Vec<f64>; 3],
+    a: Vec<f64>,
+    b: Vec<f64>,
+}
+
 /// The fluid: viscosity, blob width and an optional no-slip wall, and how its kernels run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stokeslets {
@@ -78,29 +122,64 @@ impl Stokeslets {
         g * (1.0 / (8.0 * PI * self.mu))
     }
 
-    /// acc += w G for the block G of [`Stokeslets::block`], without forming G (its symmetric
-    /// part once, and the scale once).
-    #[inline]
-    pub fn add_block(&self, acc: &mut Matrix3<f64>, x: &Vector3<f64>, y: &Vector3<f64>, w: f64) {
-        if self.wall_z.is_some() {
-            *acc += self.block(x, y) * w;
-            return;
+    /// The kernel of target `x` at the points `range` of `p`, into `out` (point `range.start`
+    /// first): one pass over plain arrays, which the compiler vectorizes.
+    pub fn coefficients(
+        &self,
+        x: &Vector3<f64>,
+        p: &Points,
+        range: std::ops::Range<usize>,
+        out: &mut Coefficients,
+    ) {
+        let n = range.len();
+        let eps2 = self.eps * self.eps;
+        let scale = 1.0 / (8.0 * PI * self.mu);
+        for v in out.r.iter_mut().chain([&mut out.a, &mut out.b]) {
+            v.resize(n, 0.0);
         }
-        let r = x - y;
-        let (a, b) = kernel(&r, self.eps * self.eps);
-        let s = w / (8.0 * PI * self.mu);
-        let (a, b) = (a * s, b * s);
-        let (bx, by, bz) = (b * r.x, b * r.y, b * r.z);
-        let (xy, xz, yz) = (bx * r.y, bx * r.z, by * r.z);
-        acc.m11 += a + bx * r.x;
-        acc.m22 += a + by * r.y;
-        acc.m33 += a + bz * r.z;
+        let [px, py, pz] = &p.xyz;
+        let (px, py, pz) = (&px[range.clone()], &py[range.clone()], &pz[range]);
+        let [rx, ry, rz] = &mut out.r;
+        let (rx, ry, rz) = (&mut rx[..n], &mut ry[..n], &mut rz[..n]);
+        let (a, b) = (&mut out.a[..n], &mut out.b[..n]);
+        for j in 0..n {
+            let (dx, dy, dz) = (x.x - px[j], x.y - py[j], x.z - pz[j]);
+            let r2 = dx * dx + dy * dy + dz * dz;
+            let d2 = r2 + eps2;
+            let c = scale / (d2 * d2.sqrt());
+            (rx[j], ry[j], rz[j]) = (dx, dy, dz);
+            (a[j], b[j]) = ((r2 + 2.0 * eps2) * c, c);
+        }
+    }
+
+    /// acc += w G(x, p) for the point `j` of the last [`Stokeslets::coefficients`] (at `p`, which
+    /// only the wall's image needs).
+    #[inline]
+    pub fn add_point(
+        &self,
+        acc: &mut Matrix3<f64>,
+        (x, p): (&Vector3<f64>, impl FnOnce() -> Vector3<f64>),
+        c: &Coefficients,
+        j: usize,
+        w: f64,
+    ) {
+        let (a, b) = (c.a[j] * w, c.b[j] * w);
+        let (rx, ry, rz) = (c.r[0][j], c.r[1][j], c.r[2][j]);
+        let (bx, by, bz) = (b * rx, b * ry, b * rz);
+        let (xy, xz, yz) = (bx * ry, bx * rz, by * rz);
+        acc.m11 += a + bx * rx;
+        acc.m22 += a + by * ry;
+        acc.m33 += a + bz * rz;
         acc.m12 += xy;
         acc.m21 += xy;
         acc.m13 += xz;
         acc.m31 += xz;
         acc.m23 += yz;
         acc.m32 += yz;
+        if let Some(z) = self.wall_z {
+            let image = super::wall::image_block(x, &p(), z, self.eps * self.eps);
+            *acc += image * (w / (8.0 * PI * self.mu));
+        }
     }
 
     /// Dense mobility matrix M (3N×3N, in m s⁻¹ N⁻¹) with u_i = Σ_j M_ij f_j for the N points
