@@ -32,6 +32,7 @@ fn curl(contact: bool) -> (f64, Vec<f64>, f64) {
     let opts = FsiOptions {
         newton_tol: 1e-9,
         newton_max_iter: 30,
+        line_search: true,
         krylov_tol: 1e-8,
         krylov_max_iter: 30,
         length: d.length(),

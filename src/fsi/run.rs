@@ -213,6 +213,7 @@ impl Swimmer for FullSwimmer<'_> {
             newton_iterations: s.newton_iterations,
             krylov_iterations: s.krylov_iterations,
             factorizations: s.factorizations,
+            line_search_backtracks: s.line_search_backtracks,
         }
     }
 }
@@ -255,6 +256,7 @@ pub fn swim(
     let opts = FsiOptions {
         newton_tol: s.swim_newton_tol,
         newton_max_iter: s.swim_newton_max_iter,
+        line_search: s.line_search,
         krylov_tol: s.krylov_tol,
         krylov_max_iter: s.krylov_max_iter,
         length: design.length(),

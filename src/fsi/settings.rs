@@ -1,7 +1,7 @@
 //! Numerical settings of the full model, read from models/full.toml (`--set full.<key>=value`;
 //! [`crate::model`] reads them).
-//! Every field is required in the file except `wall_gap_over_l`; its allowed range is written
-//! beside it.
+//! Every field is required in the file except `wall_gap_over_l` and `line_search` (on when
+//! absent, so older copies of the file still load); its allowed range is written beside it.
 use crate::settings::validated_settings;
 use crate::shell::assembly::Bending;
 use crate::sim::contact::ContactSettings;
@@ -37,6 +37,9 @@ validated_settings! {
         pub swim_newton_tol: f64 => above(0.0, 1e-2),
         /// Swimming Newton iterations per step.
         pub swim_newton_max_iter: usize => count(1, 200),
+        /// Backtracking line search on the swimming Newton residual ([`crate::fsi::stepper`]).
+        #[serde(default = "line_search_on")]
+        pub line_search: bool => any(),
         /// Relative residual at which the Krylov (BiCGSTAB) solve of a Newton step stops.
         pub krylov_tol: f64 => above(0.0, 0.1),
         /// BiCGSTAB iterations per Newton step before the preconditioner is refactored.
@@ -57,6 +60,11 @@ validated_settings! {
         /// The self-contact barrier between non-adjacent nodes.
         pub contact: ContactSettings => nested(),
     }
+}
+
+/// `line_search` when the file does not set it.
+fn line_search_on() -> bool {
+    true
 }
 
 /// Discretizations of the film's Stokes flow.

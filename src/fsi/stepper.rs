@@ -13,6 +13,18 @@
 //! local error. Each Newton system (αI + M H) δ = −r is solved by BiCGSTAB (faer) with the
 //! [`Preconditioner`]: a dense LU of the Jacobian reused across steps and Newton iterations, and
 //! refreshed only when BiCGSTAB needs more than `krylov_max_iter` iterations.
+//!
+//! Newton is globalized by a backtracking line search on ‖r‖ (Armijo, c = 10⁻⁴): a coarse step
+//! through a stiff transient (a strong field switched on) overshoots, and is pulled back instead
+//! of wandering until the iteration cap fails the step. It costs nothing when the full step is
+//! good: the residual at the new iterate is the one the next iteration forms anyway, and only
+//! if ‖r(y + λδ)‖ > (1 − cλ) ‖r(y)‖ is the iterate moved back to y + (λ/2) δ and r formed
+//! again, at most [`MAX_HALVINGS`] times (then the shortest trial is kept and Newton carries
+//! on). A shortened step never declares convergence, and the contraction estimate uses its
+//! actual size. The test is skipped after BiCGSTAB had to refactor the preconditioner: such a
+//! step came from a Jacobian far from the last one, where ‖r‖ is a poor guide (measured on the
+//! field-induced ribbon at 5 fixed steps a cycle: with the test there Newton crawls down ‖r‖
+//! in steps of 1/32 and fails, where without it converges in 14 iterations a step).
 use crate::fsi::operator::{Jacobian, Preconditioner, to_column, to_single};
 use crate::numerics::parallel::kernel;
 use crate::shell::assembly::ShellAssembly;
@@ -29,12 +41,19 @@ use faer::matrix_free::{IdentityPrecond, InitialGuessStatus, LinOp};
 use faer::{Accum, Mat, MatRef, Par};
 use nalgebra::Vector3;
 
+/// Armijo's sufficient-decrease constant of the line search on ‖r‖.
+const ARMIJO: f64 = 1e-4;
+/// Halvings of a Newton step before the line search gives up (smallest fraction 1/64).
+pub const MAX_HALVINGS: u32 = 6;
+
 /// Solver controls of the swimming stepper.
 #[derive(Debug, Clone, Copy)]
 pub struct FsiOptions {
     /// Newton tolerance on the update, relative to `length`.
     pub newton_tol: f64,
     pub newton_max_iter: usize,
+    /// Backtrack a Newton step whose residual did not fall (see the module).
+    pub line_search: bool,
     /// BiCGSTAB relative residual.
     pub krylov_tol: f64,
     /// BiCGSTAB iterations before the preconditioner is refactored.
@@ -78,6 +97,8 @@ pub struct FsiStats {
     pub newton_iterations: usize,
     pub krylov_iterations: usize,
     pub factorizations: usize,
+    /// Halvings of a Newton step by the line search.
+    pub line_search_backtracks: usize,
 }
 
 /// The swimming shell: mesh, material, fluid, state and every buffer of the hot loop.
@@ -110,6 +131,10 @@ pub struct FsiStepper<'a> {
     col: Mat<f64>,
     rhs: Mat<f64>,
     delta: Mat<f64>,
+    /// The last Newton update, kept for the line search to shorten.
+    update: Mat<f64>,
+    /// Whether the preconditioner was refactored for the current Newton system.
+    fresh: bool,
     mem: Option<MemBuffer>,
     /// The self-contact barrier between the mesh's nodes.
     contact: Option<SelfContact>,
@@ -149,6 +174,8 @@ impl<'a> FsiStepper<'a> {
             col: Mat::zeros(3 * n, 1),
             rhs: Mat::zeros(3 * n, 1),
             delta: Mat::zeros(3 * n, 1),
+            update: Mat::zeros(3 * n, 1),
+            fresh: false,
             mem: None,
             contact: None,
             stats: FsiStats::default(),
@@ -244,39 +271,41 @@ impl<'a> FsiStepper<'a> {
         to_single(self.mobility.as_ref(), self.single.as_mut(), self.opts.par);
         let tol = self.opts.newton_tol * self.opts.length;
         let mut last = f64::INFINITY;
+        // The line search's memory of the last update: ‖r‖ where it was taken from (with the
+        // factor the solve started from), and the contraction state before it.
+        let mut from: Option<(f64, usize)> = None;
+        let (mut eta_before, mut last_before) = (self.eta, last);
         for it in 0..self.opts.newton_max_iter {
-            let solid = (self.mesh, &self.mat);
-            if !Self::assemble(&mut self.asm, solid, self.contact.as_ref(), &self.y, b) {
-                return Err(StepFailure::NonFinite);
-            }
-            // r = α (y − x̂) + M G⁻¹ ∇U.
-            to_column(&self.asm.grad, &mut self.col);
-            if let Some(film) = &self.film {
-                let col = self
-                    .col
-                    .as_mut()
-                    .col_mut(0)
-                    .try_as_col_major_mut()
-                    .expect("contiguous column");
-                film.solve_mass(col.as_slice_mut())
-                    .map_err(|e| StepFailure::LinearSolve(e.to_string()))?;
-            }
-            matmul(
-                self.rhs.as_mut(),
-                Accum::Replace,
-                as_mobility(&self.mobility, self.film.is_some()),
-                self.col.as_ref(),
-                -1.0,
-                kernel(self.opts.par),
-            );
-            for (k, (y, xh)) in self.y.iter().zip(&self.xhat).enumerate() {
-                for d in 0..3 {
-                    self.rhs[(3 * k + d, 0)] -= alpha * (y[d] - xh[d]);
+            let mut merit = self.merit(alpha, b);
+            let same_factor = |&(_, f): &(f64, usize)| f == self.stats.factorizations;
+            if let Some((m0, _)) = from.filter(|m| self.opts.line_search && same_factor(m)) {
+                let mut lambda = 1.0;
+                let min_fraction = 0.5f64.powi(MAX_HALVINGS as i32);
+                while lambda > min_fraction
+                    && !merit
+                        .as_ref()
+                        .is_ok_and(|&(m, _)| m <= (1.0 - ARMIJO * lambda) * m0)
+                {
+                    // Back from y_old + λ δ to y_old + (λ/2) δ.
+                    let back = 0.5 * lambda;
+                    for (k, y) in self.y.iter_mut().enumerate() {
+                        for d in 0..3 {
+                            y[d] -= back * self.update[(3 * k + d, 0)];
+                        }
+                    }
+                    lambda *= 0.5;
+                    self.stats.line_search_backtracks += 1;
+                    merit = self.merit(alpha, b);
+                }
+                if lambda < 1.0 {
+                    // The update actually taken, for the contraction estimate (its convergence
+                    // test, on the full step, had failed; a shortened step never passes one).
+                    self.eta = eta_before;
+                    bdf2::newton_error(it == 1, lambda * last, last_before, &mut self.eta);
+                    last *= lambda;
                 }
             }
-            if !(0..self.rhs.nrows()).all(|i| self.rhs[(i, 0)].is_finite()) {
-                return Err(StepFailure::NonFinite);
-            }
+            let merit = merit?;
             self.solve_newton(alpha)?;
             let mut shortened = false;
             if let Some(c) = &self.contact {
@@ -299,11 +328,15 @@ impl<'a> FsiStepper<'a> {
                     step = step.max(dv.abs());
                 }
             }
+            if self.opts.line_search {
+                self.update.copy_from(&self.delta);
+            }
             self.stats.newton_iterations += 1;
             if !step.is_finite() {
                 return Err(StepFailure::NonFinite);
             }
             // Converged when the step, or the error it leaves behind, is below tol.
+            (eta_before, last_before) = (self.eta, last);
             let remaining = bdf2::newton_error(it == 0, step, last, &mut self.eta);
             last = step;
             if !shortened && remaining.min(step) < tol {
@@ -315,10 +348,59 @@ impl<'a> FsiStepper<'a> {
                 self.steps.push(dt);
                 return Ok(());
             }
+            from = Some(merit);
         }
         Err(StepFailure::NoConvergence {
             residual_step: last / self.opts.length,
         })
+    }
+
+    /// ‖r(y)‖ at the iterate `y`, and the preconditioner's factor the Newton solve there starts
+    /// from (its count, [`FsiStats::factorizations`]). Forms −r(y) into `rhs` (assembling `asm`
+    /// at `y`) and P⁻¹ (−r) into `delta`, BiCGSTAB's start ([`Self::precondition`]): the work
+    /// of plain Newton's iteration, so an accepted iterate costs nothing more.
+    fn merit(&mut self, alpha: f64, b: &Vector3<f64>) -> Result<(f64, usize), StepFailure> {
+        self.residual(alpha, b)?;
+        let norm = self.rhs.norm_l2();
+        let factor = self.precondition(alpha)?;
+        Ok((norm, factor))
+    }
+
+    /// Forms the Newton right-hand side −r(y) = −α (y − x̂) − M G⁻¹ ∇U(y) at the iterate `y`
+    /// into `rhs`, assembling `asm` there for the Jacobian.
+    fn residual(&mut self, alpha: f64, b: &Vector3<f64>) -> Result<(), StepFailure> {
+        let solid = (self.mesh, &self.mat);
+        if !Self::assemble(&mut self.asm, solid, self.contact.as_ref(), &self.y, b) {
+            return Err(StepFailure::NonFinite);
+        }
+        to_column(&self.asm.grad, &mut self.col);
+        if let Some(film) = &self.film {
+            let col = self
+                .col
+                .as_mut()
+                .col_mut(0)
+                .try_as_col_major_mut()
+                .expect("contiguous column");
+            film.solve_mass(col.as_slice_mut())
+                .map_err(|e| StepFailure::LinearSolve(e.to_string()))?;
+        }
+        matmul(
+            self.rhs.as_mut(),
+            Accum::Replace,
+            as_mobility(&self.mobility, self.film.is_some()),
+            self.col.as_ref(),
+            -1.0,
+            kernel(self.opts.par),
+        );
+        for (k, (y, xh)) in self.y.iter().zip(&self.xhat).enumerate() {
+            for d in 0..3 {
+                self.rhs[(3 * k + d, 0)] -= alpha * (y[d] - xh[d]);
+            }
+        }
+        if !(0..self.rhs.nrows()).all(|i| self.rhs[(i, 0)].is_finite()) {
+            return Err(StepFailure::NonFinite);
+        }
+        Ok(())
     }
 
     /// Milne's local error estimate of the solution `y` of a step `h`, relative to L: the
@@ -335,17 +417,54 @@ impl<'a> FsiStepper<'a> {
         Some(f * far / self.opts.length)
     }
 
-    /// Solves (αI + M H) δ = rhs into `delta`, refactoring the preconditioner when it has gone
-    /// stale.
-    fn solve_newton(&mut self, alpha: f64) -> Result<(), StepFailure> {
+    /// Starts the solve of (αI + M H) δ = rhs: refactors the preconditioner P if it has gone
+    /// stale, and puts δ₀ = P⁻¹ rhs into `delta` (BiCGSTAB's initial guess). Returns the count
+    /// of the factor ([`FsiStats::factorizations`]).
+    fn precondition(&mut self, alpha: f64) -> Result<usize, StepFailure> {
         let stale = !self.pre.ready || (self.pre.alpha / alpha - 1.0).abs() > 0.25;
-        let mut fresh = false;
+        self.fresh = stale;
         if stale {
             self.refactor(alpha)?;
-            fresh = true;
         }
+        self.initial_guess(alpha);
+        Ok(self.stats.factorizations)
+    }
+
+    /// δ₀ = P⁻¹ rhs into `delta`, P rotated to the iterate.
+    fn initial_guess(&mut self, alpha: f64) {
+        self.pre.track(&self.y);
+        let jac = Jacobian {
+            alpha,
+            mobility: as_mobility(&self.mobility, self.film.is_some()),
+            single: as_mobility(&self.single, self.film.is_some()),
+            asm: &self.asm,
+            film: self.film.as_ref(),
+        };
+        let ident = IdentityPrecond {
+            dim: jac.mobility.nrows(),
+        };
+        let mem = self.mem.get_or_insert_with(|| {
+            MemBuffer::new(bicgstab_scratch(
+                ident,
+                &self.pre,
+                &jac,
+                1,
+                kernel(self.opts.par),
+            ))
+        });
+        self.pre.apply(
+            self.delta.as_mut(),
+            self.rhs.as_ref(),
+            kernel(self.opts.par),
+            MemStack::new(mem),
+        );
+    }
+
+    /// Solves (αI + M H) δ = rhs into `delta` by BiCGSTAB from the guess [`Self::precondition`]
+    /// left there, refactoring the preconditioner if it has gone stale.
+    fn solve_newton(&mut self, alpha: f64) -> Result<(), StepFailure> {
+        let mut fresh = self.fresh;
         loop {
-            self.pre.track(&self.y);
             let jac = Jacobian {
                 alpha,
                 mobility: as_mobility(&self.mobility, self.film.is_some()),
@@ -356,26 +475,11 @@ impl<'a> FsiStepper<'a> {
             let ident = IdentityPrecond {
                 dim: jac.mobility.nrows(),
             };
-            let mem = self.mem.get_or_insert_with(|| {
-                MemBuffer::new(bicgstab_scratch(
-                    ident,
-                    &self.pre,
-                    &jac,
-                    1,
-                    kernel(self.opts.par),
-                ))
-            });
+            let mem = self.mem.as_mut().expect("scratch formed with the guess");
             let mut params = BicgParams::default();
             params.initial_guess = InitialGuessStatus::MaybeNonZero;
             params.rel_tolerance = self.opts.krylov_tol;
             params.max_iters = self.opts.krylov_max_iter;
-            // Start from the preconditioned right-hand side, δ₀ = P⁻¹ r.
-            self.pre.apply(
-                self.delta.as_mut(),
-                self.rhs.as_ref(),
-                kernel(self.opts.par),
-                MemStack::new(mem),
-            );
             let result = bicgstab(
                 self.delta.as_mut(),
                 ident,
@@ -401,6 +505,7 @@ impl<'a> FsiStepper<'a> {
                     self.stats.krylov_iterations += self.opts.krylov_max_iter;
                     self.refactor(alpha)?;
                     fresh = true;
+                    self.initial_guess(alpha);
                 }
             }
         }
@@ -455,6 +560,7 @@ mod tests {
         let opts = FsiOptions {
             newton_tol: 1e-8,
             newton_max_iter: 20,
+            line_search: true,
             krylov_tol: 1e-8,
             krylov_max_iter: 30,
             length: d.length(),

@@ -19,6 +19,8 @@ pub struct Work {
     pub krylov_iterations: usize,
     /// Dense factorizations of the step Jacobian.
     pub factorizations: usize,
+    /// Halvings of a Newton step by a line search.
+    pub line_search_backtracks: usize,
 }
 
 /// A model's time stepper, as the swim driver sees it.
@@ -256,6 +258,7 @@ pub fn swim<S: Swimmer>(
         factorizations: work.factorizations,
         substeps: sc.substeps,
         rejected_steps: sc.rejected,
+        line_search_backtracks: work.line_search_backtracks,
         max_error_estimate: sc.max_error,
     }
 }

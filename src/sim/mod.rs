@@ -300,6 +300,8 @@ pub struct SimOutcome {
     pub substeps: usize,
     /// Substeps rejected and redone smaller (failed, too fast or above the error tolerance).
     pub rejected_steps: usize,
+    /// Halvings of a Newton step by the line search (full model; not in the summary's columns).
+    pub line_search_backtracks: usize,
     /// Largest local error estimate of an accepted substep, relative to L.
     pub max_error_estimate: Option<f64>,
 }

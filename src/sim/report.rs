@@ -111,6 +111,7 @@ mod tests {
             factorizations: 0,
             substeps: 1,
             rejected_steps: 0,
+            line_search_backtracks: 0,
             max_error_estimate: None,
         };
         let v = run_summary("x", &design, "surrogate", &out, 1);
