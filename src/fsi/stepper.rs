@@ -14,17 +14,22 @@
 //! [`Preconditioner`]: a dense LU of the Jacobian reused across steps and Newton iterations, and
 //! refreshed only when BiCGSTAB needs more than `krylov_max_iter` iterations.
 //!
-//! Newton is globalized by a backtracking line search on ‖r‖ (Armijo, c = 10⁻⁴): a coarse step
-//! through a stiff transient (a strong field switched on) overshoots, and is pulled back instead
-//! of wandering until the iteration cap fails the step. It costs nothing when the full step is
-//! good: the residual at the new iterate is the one the next iteration forms anyway, and only
-//! if ‖r(y + λδ)‖ > (1 − cλ) ‖r(y)‖ is the iterate moved back to y + (λ/2) δ and r formed
-//! again, at most [`MAX_HALVINGS`] times (then the shortest trial is kept and Newton carries
-//! on). A shortened step never declares convergence, and the contraction estimate uses its
-//! actual size. The test is skipped after BiCGSTAB had to refactor the preconditioner: such a
-//! step came from a Jacobian far from the last one, where ‖r‖ is a poor guide (measured on the
-//! field-induced ribbon at 5 fixed steps a cycle: with the test there Newton crawls down ‖r‖
-//! in steps of 1/32 and fails, where without it converges in 14 iterations a step).
+//! Newton is globalized by a non-monotone backtracking line search on ‖r‖ (Grippo, Lampariello
+//! & Lucidi 1986, SIAM J. Numer. Anal. 23:707; Armijo c = 10⁻⁴): a coarse step through a stiff
+//! transient (a strong field switched on) overshoots, and is pulled back instead of wandering
+//! until the iteration cap fails the step. The trial y + λδ is accepted if ‖r(y + λδ)‖ ≤
+//! (1 − cλ) · max ‖r‖ over the last [`MEMORY`] accepted iterates of this solve, else the
+//! iterate is moved back to y + (λ/2) δ and r formed again, at most [`MAX_HALVINGS`] times
+//! (then the shortest trial is kept and Newton carries on). It costs nothing when the full step
+//! is good: the residual at the new iterate is the one the next iteration forms anyway. A
+//! shortened step never declares convergence, and the contraction estimate uses its actual
+//! size. The test is skipped on an update whose BiCGSTAB solve had to refactor the
+//! preconditioner. That guard is empirical: on the field-induced ribbon (Mn 100, Fn 5) at 5
+//! fixed steps a cycle the first full update doubles ‖r‖ yet Newton converges from it (22.8
+//! iterations a step); without the guard the search backtracks about 5 times an iteration and
+//! fails the step at windows 1, 3 and 5 alike (at any window the first update has only ‖r(y₀)‖
+//! to compare with). With the guard, window 3 was never worse than plain Newton on the
+//! ribbon's cases measured (window 1 once was, window 5 failed one); tests/line_search.rs.
 use crate::fsi::operator::{Jacobian, Preconditioner, to_column, to_single};
 use crate::numerics::parallel::kernel;
 use crate::shell::assembly::ShellAssembly;
@@ -43,6 +48,9 @@ use nalgebra::Vector3;
 
 /// Armijo's sufficient-decrease constant of the line search on ‖r‖.
 const ARMIJO: f64 = 1e-4;
+/// Accepted Newton iterates whose largest ‖r‖ a trial must fall below (non-monotone window,
+/// Grippo, Lampariello & Lucidi 1986; 1 is the monotone test).
+const MEMORY: usize = 3;
 /// Halvings of a Newton step before the line search gives up (smallest fraction 1/64).
 pub const MAX_HALVINGS: u32 = 6;
 
@@ -52,7 +60,7 @@ pub struct FsiOptions {
     /// Newton tolerance on the update, relative to `length`.
     pub newton_tol: f64,
     pub newton_max_iter: usize,
-    /// Backtrack a Newton step whose residual did not fall (see the module).
+    /// Backtrack a Newton step whose residual did not fall enough (non-monotone; see the module).
     pub line_search: bool,
     /// BiCGSTAB relative residual.
     pub krylov_tol: f64,
@@ -271,14 +279,15 @@ impl<'a> FsiStepper<'a> {
         to_single(self.mobility.as_ref(), self.single.as_mut(), self.opts.par);
         let tol = self.opts.newton_tol * self.opts.length;
         let mut last = f64::INFINITY;
-        // The line search's memory of the last update: ‖r‖ where it was taken from (with the
-        // factor the solve started from), and the contraction state before it.
-        let mut from: Option<(f64, usize)> = None;
+        // The line search's memory: the factor the last update's solve started from, ‖r‖ at
+        // the last accepted iterates (newest first), and the contraction state before the update.
+        let mut from: Option<usize> = None;
+        let mut recent = [0.0f64; MEMORY];
         let (mut eta_before, mut last_before) = (self.eta, last);
         for it in 0..self.opts.newton_max_iter {
             let mut merit = self.merit(alpha, b);
-            let same_factor = |&(_, f): &(f64, usize)| f == self.stats.factorizations;
-            if let Some((m0, _)) = from.filter(|m| self.opts.line_search && same_factor(m)) {
+            if from.is_some_and(|f| self.opts.line_search && f == self.stats.factorizations) {
+                let m0 = recent[..it.min(MEMORY)].iter().copied().fold(0.0, f64::max);
                 let mut lambda = 1.0;
                 let min_fraction = 0.5f64.powi(MAX_HALVINGS as i32);
                 while lambda > min_fraction
@@ -306,6 +315,8 @@ impl<'a> FsiStepper<'a> {
                 }
             }
             let merit = merit?;
+            recent.copy_within(0..MEMORY - 1, 1);
+            recent[0] = merit.0;
             self.solve_newton(alpha)?;
             let mut shortened = false;
             if let Some(c) = &self.contact {
@@ -348,7 +359,7 @@ impl<'a> FsiStepper<'a> {
                 self.steps.push(dt);
                 return Ok(());
             }
-            from = Some(merit);
+            from = Some(merit.1);
         }
         Err(StepFailure::NoConvergence {
             residual_step: last / self.opts.length,
