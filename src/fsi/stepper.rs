@@ -449,13 +449,12 @@ impl<'a> FsiStepper<'a> {
     /// δ₀ = P⁻¹ rhs into `delta`, P rotated to the iterate.
     fn initial_guess(&mut self, alpha: f64) {
         self.pre.track(&self.y);
-        let jac = Jacobian {
+        let jac = jacobian(
             alpha,
-            mobility: as_mobility(&self.mobility, self.film.is_some()),
-            single: as_mobility(&self.single, self.film.is_some()),
-            asm: &self.asm,
-            film: self.film.as_ref(),
-        };
+            (&self.mobility, &self.single),
+            &self.asm,
+            self.film.as_ref(),
+        );
         let ident = IdentityPrecond {
             dim: jac.mobility.nrows(),
         };
@@ -481,13 +480,12 @@ impl<'a> FsiStepper<'a> {
     fn solve_newton(&mut self, alpha: f64) -> Result<(), StepFailure> {
         let mut fresh = self.fresh;
         loop {
-            let jac = Jacobian {
+            let jac = jacobian(
                 alpha,
-                mobility: as_mobility(&self.mobility, self.film.is_some()),
-                single: as_mobility(&self.single, self.film.is_some()),
-                asm: &self.asm,
-                film: self.film.as_ref(),
-            };
+                (&self.mobility, &self.single),
+                &self.asm,
+                self.film.as_ref(),
+            );
             let ident = IdentityPrecond {
                 dim: jac.mobility.nrows(),
             };
@@ -540,6 +538,23 @@ impl<'a> FsiStepper<'a> {
             .map_err(|p| StepFailure::LinearSolve(format!("singular step Jacobian: {p:?}")))?;
         self.stats.factorizations += 1;
         Ok(())
+    }
+}
+
+/// The step Jacobian αI + M G⁻¹ H over the assembly `asm`, M read from `mobility` and its
+/// single-precision copy.
+fn jacobian<'s>(
+    alpha: f64,
+    (mobility, single): (&'s Mat<f64>, &'s Mat<f32>),
+    asm: &'s ShellAssembly,
+    film: Option<&'s FilmQuadrature>,
+) -> Jacobian<'s> {
+    Jacobian {
+        alpha,
+        mobility: as_mobility(mobility, film.is_some()),
+        single: as_mobility(single, film.is_some()),
+        asm,
+        film,
     }
 }
 
