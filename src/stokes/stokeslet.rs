@@ -503,6 +503,32 @@ mod tests {
         errors.windows(2).all(|w| w[1].abs() < w[0].abs())
     }
 
+    /// The kernel over coordinate arrays, weighted into blocks, is w times the block of
+    /// [`Stokeslets::block`], in free space and above a wall, for any run of the points.
+    #[test]
+    fn coefficients_weigh_into_the_block() {
+        let x = Vector3::new(0.3, -0.1, 0.2);
+        let mut points = Points::default();
+        for p in fibonacci_sphere(7, 0.5) {
+            points.push(&(p + Vector3::new(0.0, 0.0, 0.6)));
+        }
+        for wall_z in [None, Some(-0.4)] {
+            let fluid = Stokeslets {
+                wall_z,
+                ..Stokeslets::free(0.05, 1.3)
+            };
+            let mut c = Coefficients::default();
+            fluid.coefficients(&x, &points, 2..6, &mut c);
+            for j in 0..4 {
+                let p = points.at(j + 2);
+                let mut acc = Matrix3::identity();
+                fluid.add_point(&mut acc, (&x, || p), &c, j, 0.7);
+                let expected = Matrix3::identity() + fluid.block(&x, &p) * 0.7;
+                assert_relative_eq!(acc, expected, max_relative = 1e-13);
+            }
+        }
+    }
+
     #[test]
     fn kernel_at_the_source_and_far_away() {
         let (eps, mu) = (1e-3, 2.0);
