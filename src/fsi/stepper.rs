@@ -449,12 +449,8 @@ impl<'a> FsiStepper<'a> {
     /// δ₀ = P⁻¹ rhs into `delta`, P rotated to the iterate.
     fn initial_guess(&mut self, alpha: f64) {
         self.pre.track(&self.y);
-        let jac = jacobian(
-            alpha,
-            (&self.mobility, &self.single),
-            &self.asm,
-            self.film.as_ref(),
-        );
+        let dense = (&self.mobility, &self.single);
+        let jac = jacobian(alpha, dense, &self.asm, self.film.as_ref());
         let ident = IdentityPrecond {
             dim: jac.mobility.nrows(),
         };
@@ -480,12 +476,8 @@ impl<'a> FsiStepper<'a> {
     fn solve_newton(&mut self, alpha: f64) -> Result<(), StepFailure> {
         let mut fresh = self.fresh;
         loop {
-            let jac = jacobian(
-                alpha,
-                (&self.mobility, &self.single),
-                &self.asm,
-                self.film.as_ref(),
-            );
+            let dense = (&self.mobility, &self.single);
+            let jac = jacobian(alpha, dense, &self.asm, self.film.as_ref());
             let ident = IdentityPrecond {
                 dim: jac.mobility.nrows(),
             };
@@ -526,13 +518,8 @@ impl<'a> FsiStepper<'a> {
     }
 
     fn refactor(&mut self, alpha: f64) -> Result<(), StepFailure> {
-        let jac = Jacobian {
-            alpha,
-            mobility: as_mobility(&self.mobility, self.film.is_some()),
-            single: as_mobility(&self.single, self.film.is_some()),
-            asm: &self.asm,
-            film: self.film.as_ref(),
-        };
+        let dense = (&self.mobility, &self.single);
+        let jac = jacobian(alpha, dense, &self.asm, self.film.as_ref());
         self.pre
             .refactor(&jac, &self.y)
             .map_err(|p| StepFailure::LinearSolve(format!("singular step Jacobian: {p:?}")))?;
