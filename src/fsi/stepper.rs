@@ -52,7 +52,7 @@ const ARMIJO: f64 = 1e-4;
 /// Grippo, Lampariello & Lucidi 1986; 1 is the monotone test).
 const MEMORY: usize = 3;
 /// Halvings of a Newton step before the line search gives up (smallest fraction 1/64).
-pub const MAX_HALVINGS: u32 = 6;
+const MAX_HALVINGS: u32 = 6;
 
 /// Solver controls of the swimming stepper.
 #[derive(Debug, Clone, Copy)]
@@ -141,6 +141,8 @@ pub struct FsiStepper<'a> {
     delta: Mat<f64>,
     /// The last Newton update, kept for the line search to shorten.
     update: Mat<f64>,
+    /// A move of every node, for the contact barrier's admissible fraction.
+    moves: Vec<Vector3<f64>>,
     /// Whether the preconditioner was refactored for the current Newton system.
     fresh: bool,
     mem: Option<MemBuffer>,
@@ -183,6 +185,7 @@ impl<'a> FsiStepper<'a> {
             rhs: Mat::zeros(3 * n, 1),
             delta: Mat::zeros(3 * n, 1),
             update: Mat::zeros(3 * n, 1),
+            moves: vec![Vector3::zeros(); n],
             fresh: false,
             mem: None,
             contact: None,
@@ -262,10 +265,12 @@ impl<'a> FsiStepper<'a> {
             *xh = x + (c0 / alpha) * (x - q);
         }
         if let Some(c) = self.contact.as_ref().filter(|_| self.steps.last.is_some()) {
-            let dx: Vec<_> = self.y.iter().zip(&self.x).map(|(y, x)| y - x).collect();
-            let f = c.admissible_fraction(&self.x, &dx);
+            for (d, (y, x)) in self.moves.iter_mut().zip(self.y.iter().zip(&self.x)) {
+                *d = y - x;
+            }
+            let f = c.admissible_fraction(&self.x, &self.moves);
             if f < 1.0 {
-                for ((y, x), d) in self.y.iter_mut().zip(&self.x).zip(&dx) {
+                for ((y, x), d) in self.y.iter_mut().zip(&self.x).zip(&self.moves) {
                     *y = x + d * f;
                 }
             }
@@ -290,7 +295,7 @@ impl<'a> FsiStepper<'a> {
         let mut recent = [0.0f64; MEMORY];
         let (mut eta_before, mut last_before) = (self.eta, last);
         for it in 0..self.opts.newton_max_iter {
-            let mut merit = self.merit(alpha, b);
+            let mut merit = self.residual_norm(alpha, b);
             if from.is_some_and(|f| self.opts.line_search && f == self.stats.factorizations) {
                 let m0 = recent[..it.min(MEMORY)].iter().copied().fold(0.0, f64::max);
                 let mut lambda = 1.0;
@@ -298,7 +303,7 @@ impl<'a> FsiStepper<'a> {
                 while lambda > min_fraction
                     && !merit
                         .as_ref()
-                        .is_ok_and(|&(m, _)| m <= (1.0 - ARMIJO * lambda) * m0)
+                        .is_ok_and(|&m| m <= (1.0 - ARMIJO * lambda) * m0)
                 {
                     // Back from y_old + λ δ to y_old + (λ/2) δ.
                     let back = 0.5 * lambda;
@@ -309,7 +314,7 @@ impl<'a> FsiStepper<'a> {
                     }
                     lambda *= 0.5;
                     self.stats.line_search_backtracks += 1;
-                    merit = self.merit(alpha, b);
+                    merit = self.residual_norm(alpha, b);
                 }
                 if lambda < 1.0 {
                     // The update actually taken, for the contraction estimate (its convergence
@@ -319,16 +324,16 @@ impl<'a> FsiStepper<'a> {
                     last *= lambda;
                 }
             }
-            let merit = merit?;
             recent.copy_within(0..MEMORY - 1, 1);
-            recent[0] = merit.0;
+            recent[0] = merit?;
+            let factor = self.precondition(alpha)?;
             self.solve_newton(alpha)?;
             let mut shortened = false;
             if let Some(c) = &self.contact {
-                let dx: Vec<_> = (0..self.y.len())
-                    .map(|k| Vector3::from_fn(|d, _| self.delta[(3 * k + d, 0)]))
-                    .collect();
-                let f = c.admissible_fraction(&self.y, &dx);
+                for (k, d) in self.moves.iter_mut().enumerate() {
+                    *d = Vector3::from_fn(|p, _| self.delta[(3 * k + p, 0)]);
+                }
+                let f = c.admissible_fraction(&self.y, &self.moves);
                 if f < 1.0 {
                     for v in 0..self.delta.nrows() {
                         self.delta[(v, 0)] *= f;
@@ -364,22 +369,18 @@ impl<'a> FsiStepper<'a> {
                 self.steps.push(dt);
                 return Ok(());
             }
-            from = Some(merit.1);
+            from = Some(factor);
         }
         Err(StepFailure::NoConvergence {
             residual_step: last / self.opts.length,
         })
     }
 
-    /// ‖r(y)‖ at the iterate `y`, and the preconditioner's factor the Newton solve there starts
-    /// from (its count, [`FsiStats::factorizations`]). Forms −r(y) into `rhs` (assembling `asm`
-    /// at `y`) and P⁻¹ (−r) into `delta`, BiCGSTAB's start ([`Self::precondition`]): the work
+    /// ‖r(y)‖ at the iterate `y`, with −r(y) formed into `rhs` ([`Self::residual`]): the work
     /// of plain Newton's iteration, so an accepted iterate costs nothing more.
-    fn merit(&mut self, alpha: f64, b: &Vector3<f64>) -> Result<(f64, usize), StepFailure> {
+    fn residual_norm(&mut self, alpha: f64, b: &Vector3<f64>) -> Result<f64, StepFailure> {
         self.residual(alpha, b)?;
-        let norm = self.rhs.norm_l2();
-        let factor = self.precondition(alpha)?;
-        Ok((norm, factor))
+        Ok(self.rhs.norm_l2())
     }
 
     /// Forms the Newton right-hand side −r(y) = −α (y − x̂) − M G⁻¹ ∇U(y) at the iterate `y`

@@ -258,10 +258,10 @@ impl FilmQuadrature {
         let edge_distance = |y: &Vector3<f64>, (a, b): (usize, usize)| {
             segment_distance(y, &reference[a], &reference[b])
         };
-        // s at the points of triangle t: only the boundary edges within d(c) + 2R of its
-        // centroid c (R its circumradius about c) can be nearest to a point of t, since
-        // |d(y) − d(c)| ≤ R there; the same minimum as over every edge.
-        let weigh = |t: &[usize; 3], rule: Vec<QPoint>| -> Vec<QPoint> {
+        // The boundary edges that can be nearest to a point of triangle t: those within
+        // d(c) + 2R of its centroid c (R its circumradius about c), since |d(y) − d(c)| ≤ R
+        // there; the minimum over them is the minimum over every edge.
+        let nearest_edges = |t: &[usize; 3]| -> Vec<(usize, usize)> {
             let c = (reference[t[0]] + reference[t[1]] + reference[t[2]]) / 3.0;
             let r = t
                 .iter()
@@ -269,12 +269,15 @@ impl FilmQuadrature {
                 .fold(0.0, f64::max);
             let to_c: Vec<f64> = boundary.iter().map(|&e| edge_distance(&c, e)).collect();
             let reach = to_c.iter().fold(f64::INFINITY, |m, &d| m.min(d)) + 2.0 * r;
-            let near: Vec<(usize, usize)> = boundary
+            boundary
                 .iter()
                 .zip(&to_c)
                 .filter(|(_, d)| **d <= reach)
                 .map(|(e, _)| *e)
-                .collect();
+                .collect()
+        };
+        // A rule on triangle t weighted by s, the edges `near` its only candidates.
+        let weigh = |t: &[usize; 3], near: &[(usize, usize)], rule: Vec<QPoint>| -> Vec<QPoint> {
             rule.into_iter()
                 .map(|q| {
                     let y = point(reference, t, &q.bary);
@@ -310,12 +313,13 @@ impl FilmQuadrature {
                     dunavant4()
                 }
             };
-            rules.push(weigh(t, rule(graded)));
-            near_rules.push(weigh(t, rule(smooth)));
+            let near = nearest_edges(t);
+            rules.push(weigh(t, &near, rule(graded)));
+            near_rules.push(weigh(t, &near, rule(smooth)));
             // At its own vertex the Duffy map cancels the target's 1/r; what is left is smooth
             // unless s is singular on the triangle (an edge triangle).
             let n = if on_edge_triangle { graded } else { smooth };
-            apex.push([0, 1, 2].map(|k| weigh(t, graded_duffy(k, n))));
+            apex.push([0, 1, 2].map(|k| weigh(t, &near, graded_duffy(k, n))));
         }
         let ref_area: Vec<f64> = triangles.iter().map(|t| area(reference, t)).collect();
         let moments: Vec<[(f64, [f64; 3]); 3]> = rules
@@ -530,13 +534,12 @@ impl FilmQuadrature {
         fluid: &Stokeslets,
         x: &[Vector3<f64>],
         mt: &mut Mat<f64>,
-        single: Option<&mut Mat<f32>>,
+        mut single: Option<&mut Mat<f32>>,
     ) {
         let n = x.len();
         if mt.nrows() != 3 * n || mt.ncols() != 3 * n {
             *mt = Mat::zeros(3 * n, 3 * n);
         }
-        let mut single = single;
         if let Some(m) = single
             .as_deref_mut()
             .filter(|m| m.nrows() != 3 * n || m.ncols() != 3 * n)

@@ -18,12 +18,13 @@ use nalgebra::{Matrix3, Matrix6, Vector3};
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
-/// Coefficients (a, b) of the regularized Stokeslet 8πμ S_ε(r) = a I + b r rᵀ, for ε² = `eps2`.
+/// Coefficients (a, b) of the regularized Stokeslet `scale` · 8πμ S_ε(r) = a I + b r rᵀ, for
+/// ε² = `eps2`.
 #[inline]
-fn kernel(r: &Vector3<f64>, eps2: f64) -> (f64, f64) {
+fn kernel(r: &Vector3<f64>, eps2: f64, scale: f64) -> (f64, f64) {
     let r2 = r.norm_squared();
     let d2 = r2 + eps2;
-    let b = 1.0 / (d2 * d2.sqrt());
+    let b = scale / (d2 * d2.sqrt());
     ((r2 + 2.0 * eps2) * b, b)
 }
 
@@ -114,7 +115,7 @@ impl Stokeslets {
     pub fn block(&self, x: &Vector3<f64>, y: &Vector3<f64>) -> Matrix3<f64> {
         let eps2 = self.eps * self.eps;
         let r = x - y;
-        let (a, b) = kernel(&r, eps2);
+        let (a, b) = kernel(&r, eps2, 1.0);
         let mut g = Matrix3::from_diagonal_element(a) + (r * r.transpose()) * b;
         if let Some(z) = self.wall_z {
             g += super::wall::image_block(x, y, z, eps2);
@@ -143,12 +144,9 @@ impl Stokeslets {
         let (rx, ry, rz) = (&mut rx[..n], &mut ry[..n], &mut rz[..n]);
         let (a, b) = (&mut out.a[..n], &mut out.b[..n]);
         for j in 0..n {
-            let (dx, dy, dz) = (x.x - px[j], x.y - py[j], x.z - pz[j]);
-            let r2 = dx * dx + dy * dy + dz * dz;
-            let d2 = r2 + eps2;
-            let c = scale / (d2 * d2.sqrt());
-            (rx[j], ry[j], rz[j]) = (dx, dy, dz);
-            (a[j], b[j]) = ((r2 + 2.0 * eps2) * c, c);
+            let r = Vector3::new(x.x - px[j], x.y - py[j], x.z - pz[j]);
+            (rx[j], ry[j], rz[j]) = (r.x, r.y, r.z);
+            (a[j], b[j]) = kernel(&r, eps2, scale);
         }
     }
 
