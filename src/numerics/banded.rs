@@ -26,6 +26,9 @@ pub struct BandedLu {
     rows: Vec<f64>,
     lower: Vec<f64>,
     pivots: Vec<usize>,
+    /// Last column of each row of U that can be non-zero: i + ku, grown only by row
+    /// interchanges, so elimination without pivoting touches the band, not the fill reach.
+    ends: Vec<usize>,
 }
 
 impl BandedLu {
@@ -39,6 +42,7 @@ impl BandedLu {
             rows: vec![0.0; n * width],
             lower: vec![0.0; n * kl],
             pivots: vec![0; n],
+            ends: vec![0; n],
         }
     }
 
@@ -63,6 +67,10 @@ impl BandedLu {
     pub fn factor(&mut self) -> Result<(), BandedError> {
         let (n, kl, w) = (self.n, self.kl, self.width);
         let reach = w - kl - 1; // kl + ku
+        let ku = reach - kl;
+        for (i, end) in self.ends.iter_mut().enumerate() {
+            *end = (i + ku).min(n - 1);
+        }
         for k in 0..n {
             let last_row = (k + kl).min(n - 1);
             let last_col = (k + reach).min(n - 1);
@@ -85,14 +93,19 @@ impl BandedLu {
                 let a = k * w + kl;
                 let b = k + kl - p;
                 lo[a..a + len].swap_with_slice(&mut hi[b..b + len]);
+                self.ends.swap(k, p);
             }
+            // Columns of row k beyond its end are zero: the updates stop there.
+            let end = self.ends[k];
+            let len = end - k + 1;
             let pivot_at = self.at(k, k);
-            let pivot = self.rows[pivot_at];
+            let inv_pivot = 1.0 / self.rows[pivot_at];
             for r in k + 1..=last_row {
-                let m = self.rows[self.at(r, k)] / pivot;
+                let m = self.rows[self.at(r, k)] * inv_pivot;
                 self.lower[k * kl + (r - k - 1)] = m;
                 if m != 0.0 {
-                    // Row r, columns k+1..=last_col, minus m times the same columns of row k:
+                    self.ends[r] = self.ends[r].max(end);
+                    // Row r, columns k+1..=end, minus m times the same columns of row k:
                     // both are contiguous in the row-wise band storage.
                     let (upper, lower) = self.rows.split_at_mut(r * w);
                     let src = &upper[pivot_at + 1..pivot_at + len];
@@ -109,7 +122,6 @@ impl BandedLu {
     /// Solves A x = b in place with the factorization.
     pub fn solve(&self, b: &mut [f64]) -> Result<(), BandedError> {
         let (n, kl) = (self.n, self.kl);
-        let reach = self.width - kl - 1;
         for k in 0..n {
             b.swap(k, self.pivots[k]);
             let bk = b[k];
@@ -119,7 +131,7 @@ impl BandedLu {
             }
         }
         for k in (0..n).rev() {
-            let last = (k + reach).min(n - 1);
+            let last = self.ends[k];
             let d = self.at(k, k);
             let dot: f64 = self.rows[d + 1..d + 1 + (last - k)]
                 .iter()

@@ -34,6 +34,11 @@ pub struct Assembly {
     pub anchors: Vec<Anchor>,
     /// Position of each block in the banded order.
     position: Vec<usize>,
+    /// Length unit of the banded solve [m]: node updates are solved for in units of a power of
+    /// two near the mean segment length, and force residuals multiplied by it, so that the
+    /// Jacobian's position and rotation blocks are of one size and partial pivoting picks
+    /// pivots by the physics, not by the units (exact: a power of two).
+    unit: f64,
     lu: BandedLu,
     rhs: Vec<f64>,
     /// A dense Jacobian term over all blocks (block order), set by non-local drag: the solve
@@ -124,12 +129,19 @@ impl Assembly {
             .expect("two candidate orders");
         let k = 3 * band + 2;
         let lu = BandedLu::new(3 * n_blocks, k, k);
+        let mean_l0 = body.segs.iter().map(|s| s.l0).sum::<f64>() / body.segs.len().max(1) as f64;
+        let unit = if mean_l0 > 0.0 {
+            mean_l0.log2().round().exp2()
+        } else {
+            1.0
+        };
         Assembly {
             n_nodes,
             n_blocks,
             grad: vec![Vector3::zeros(); n_blocks],
             hess: vec![Matrix3::zeros(); pairs.len()],
             position,
+            unit,
             rhs: vec![0.0; 3 * n_blocks],
             fixed: vec![false; n_blocks],
             anchors: Vec::new(),
@@ -238,14 +250,18 @@ impl Assembly {
         }
         self.factor()?;
         for (i, g) in self.grad.iter().enumerate() {
-            let g = if self.fixed[i] { Vector3::zeros() } else { -g };
+            let g = if self.fixed[i] {
+                Vector3::zeros()
+            } else {
+                -g * self.scale(i)
+            };
             let p = 3 * self.position[i];
             self.rhs[p..p + 3].copy_from_slice(g.as_slice());
         }
         self.lu.solve(&mut self.rhs)?;
         for (i, d) in delta.iter_mut().enumerate() {
             let p = 3 * self.position[i];
-            *d = Vector3::new(self.rhs[p], self.rhs[p + 1], self.rhs[p + 2]);
+            *d = Vector3::new(self.rhs[p], self.rhs[p + 1], self.rhs[p + 2]) * self.scale(i);
         }
         Ok(())
     }
@@ -292,6 +308,11 @@ impl Assembly {
         Ok(())
     }
 
+    /// The banded solve's scale of block `i`: the length unit for a node, 1 for a frame.
+    fn scale(&self, i: usize) -> f64 {
+        if i < self.n_nodes { self.unit } else { 1.0 }
+    }
+
     fn factor(&mut self) -> Result<(), BandedError> {
         self.lu.clear();
         for (k, &(i, j)) in self.pairs.iter().enumerate() {
@@ -302,7 +323,7 @@ impl Assembly {
                     continue;
                 }
             } else {
-                self.hess[k]
+                self.hess[k] * (self.scale(i) * self.scale(j))
             };
             let (pi, pj) = (3 * self.position[i], 3 * self.position[j]);
             for r in 0..3 {
