@@ -200,20 +200,23 @@ fn surrogate_ring_stops_at_one_thickness() {
     assert!(without < 0.5, "without: {without} h");
 }
 
-/// The surrogate's clearance is that of the film's mid-surfaces, not of its centrelines: on the
-/// flat finger-shaped film (flaps 0.06 W apart, W = 5 mm, h = 0.185 mm) it is the cuts' width,
-/// 0.3 mm = 1.62 h (to 1e-12), where the flaps' centrelines are 1.77 mm apart. An outer flap
-/// turned on edge (90° about its axis) and moved sideways until its mid-surface stands half a
-/// cut from the central flap's edge: the clearance is half the cut, 0.81 h, below contact.
+/// The surrogate's clearance is the gap between the film's pieces of thickness h, not the
+/// distance of its centrelines: on the flat finger-shaped film (flaps 0.06 W apart, W = 5 mm,
+/// h = 0.185 mm) it is the cuts' width, 0.3 mm = 1.62 h (to 1e-12; `min_clearance` is the gap
+/// plus h), where the flaps' centrelines are 1.77 mm apart: edges side by side in one plane
+/// touch only when they meet. An outer flap turned on edge (90° about its axis) and moved
+/// sideways until its mid-surface stands half a cut from the central flap's edge: its face is
+/// half a thickness nearer, so the gap is half the cut less h/2, 0.31 h.
 #[test]
-fn surrogate_clearance_is_between_mid_surfaces() {
+fn surrogate_clearance_is_the_gap_between_film_pieces() {
     use magswim::rod::{RodBody, RodState};
     let d = common::design("designs/finger-shaped.toml", &[]);
     let rod = common::surrogate(&[]);
     let body = RodBody::new(&d, &rod.settings);
     let mut q = RodState::reference(&body, nalgebra::Rotation3::identity());
     let gap = 0.06 * d.width();
-    let clearance = q.min_clearance(&body);
+    let h = d.thickness();
+    let clearance = q.min_clearance(&body) - h;
     assert!(
         (clearance / gap - 1.0).abs() < 1e-12,
         "{clearance} vs the cut {gap}"
@@ -245,10 +248,10 @@ fn surrogate_clearance_is_between_mid_surfaces() {
     for &n in &moved {
         q.x[n] += shift;
     }
-    let clearance = q.min_clearance(&body);
+    let clearance = q.min_clearance(&body) - h;
+    let expected = 0.5 * (gap - h);
     assert!(
-        (clearance / (0.5 * gap) - 1.0).abs() < 1e-12 && clearance < d.thickness(),
-        "{clearance} vs half the cut {}",
-        0.5 * gap
+        (clearance / expected - 1.0).abs() < 1e-12 && clearance > 0.0,
+        "{clearance} vs half the cut less h/2, {expected}"
     );
 }

@@ -72,7 +72,7 @@ pub struct RodBody {
     pub bends: Vec<Bend>,
     pub joints: Vec<Joint>,
     /// Segment pairs far enough apart along the body to count as non-adjacent for self-contact
-    /// (their mid-surfaces' distance is the clearance, [`crate::rod::RodState::min_clearance`]).
+    /// (the gap between their pieces of film is the clearance, [`crate::rod::RodState::min_clearance`]).
     pub contact_pairs: Vec<(usize, usize)>,
     /// Rod ends at x = 0 and at x = L, for clamping.
     pub ends: (Vec<RodEnd>, Vec<RodEnd>),

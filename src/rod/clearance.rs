@@ -1,5 +1,5 @@
-//! Distances between the rod's pieces, for its self-contact check: centreline segments and the
-//! segments' mid-surfaces (parallelograms).
+//! Distances between the rod's pieces, for its self-contact check: centreline segments, and
+//! the gap between the segments' pieces of film (mid-surface parallelograms of a thickness).
 use nalgebra::Vector3;
 
 /// Closest distance between segments [p0, p1] and [q0, q1] (Ericson 2005, §5.1.9).
@@ -9,6 +9,16 @@ pub fn segment_distance(
     q0: &Vector3<f64>,
     q1: &Vector3<f64>,
 ) -> f64 {
+    segment_offset(p0, p1, q0, q1).norm()
+}
+
+/// The vector from the closest point of [q0, q1] to the closest point of [p0, p1].
+fn segment_offset(
+    p0: &Vector3<f64>,
+    p1: &Vector3<f64>,
+    q0: &Vector3<f64>,
+    q1: &Vector3<f64>,
+) -> Vector3<f64> {
     let (d1, d2, r) = (p1 - p0, q1 - q0, p0 - q0);
     let (a, e, f) = (d1.norm_squared(), d2.norm_squared(), d2.dot(&r));
     let c = d1.dot(&r);
@@ -27,30 +37,53 @@ pub fn segment_distance(
         t = 1.0;
         s = ((b - c) / a).clamp(0.0, 1.0);
     }
-    ((p0 + d1 * s) - (q0 + d2 * t)).norm()
+    (p0 + d1 * s) - (q0 + d2 * t)
 }
 
-/// Closest distance between two parallelograms in space, each given by its corners in order
-/// (p[0], p[1], p[2] = p[1] + p[3] − p[0], p[3]). For convex flat pieces the closest points lie
-/// on two edges or at a corner over the other's face, unless an edge crosses the other's face
-/// (distance 0).
-pub fn parallelogram_distance(p: &[Vector3<f64>; 4], q: &[Vector3<f64>; 4]) -> f64 {
+/// Gap between two pieces of a film of thickness `h`, each a parallelogram mid-surface given by
+/// its corners in order (p[0], p[1], p[2] = p[1] + p[3] − p[0], p[3]) and its unit normal. For
+/// convex flat pieces the closest points lie on two edges or at a corner over the other's face,
+/// unless an edge crosses the other's face. At every candidate pair of closest points at every candidate pair of closest points
+/// (edge to edge, corner over face) at distance d along the unit vector d̂ between them, the
+/// mid-surfaces' distance less the half-thickness each piece has along d̂,
+/// d − (h/2)(|n_p·d̂| + |n_q·d̂|), and the least of these. Faces facing each other touch at
+/// d = h, edges side by side in one plane only at d = 0 (a cut between two flaps is open until
+/// its edges meet), an edge against a face at d = h/2. −h where the mid-surfaces meet or an
+/// edge crosses the other's face. Exact for flat pieces whose closest points lie within the
+/// faces or on edges at right angles to the offset; otherwise it lies between the thick
+/// pieces' distance and that less h/2. With h = 0 it is the mid-surfaces' distance.
+pub fn thick_gap(
+    p: &[Vector3<f64>; 4],
+    np: &Vector3<f64>,
+    q: &[Vector3<f64>; 4],
+    nq: &Vector3<f64>,
+    h: f64,
+) -> f64 {
+    let gap = |v: Vector3<f64>| {
+        let d = v.norm();
+        if d == 0.0 {
+            return -h;
+        }
+        d - 0.5 * h * (np.dot(&v).abs() + nq.dot(&v).abs()) / d
+    };
     let mut best = f64::INFINITY;
     for k in 0..4 {
         for m in 0..4 {
-            best = best.min(segment_distance(
+            best = best.min(gap(segment_offset(
                 &p[k],
                 &p[(k + 1) % 4],
                 &q[m],
                 &q[(m + 1) % 4],
-            ));
+            )));
         }
     }
     for (a, b) in [(p, q), (q, p)] {
         for k in 0..4 {
-            best = best.min(over_face(&a[k], b));
+            if let Some(v) = offset_over_face(&a[k], b) {
+                best = best.min(gap(v));
+            }
             if crosses_face(&a[k], &a[(k + 1) % 4], b) {
-                return 0.0;
+                return -h;
             }
         }
     }
@@ -90,13 +123,13 @@ fn face_coordinates(p: &Vector3<f64>, f: &[Vector3<f64>; 4]) -> Option<(f64, f64
     ))
 }
 
-/// Distance from `p` to face `f` if its foot lies inside the face (∞ otherwise).
-fn over_face(p: &Vector3<f64>, f: &[Vector3<f64>; 4]) -> f64 {
+/// The vector from its foot on face `f` to `p`, if the foot lies inside the face.
+fn offset_over_face(p: &Vector3<f64>, f: &[Vector3<f64>; 4]) -> Option<Vector3<f64>> {
     match face_coordinates(p, f) {
         Some((s, t, n)) if (0.0..=1.0).contains(&s) && (0.0..=1.0).contains(&t) => {
-            (p - f[0]).dot(&n).abs()
+            Some(n * (p - f[0]).dot(&n))
         }
-        _ => f64::INFINITY,
+        _ => None,
     }
 }
 
@@ -144,32 +177,44 @@ mod tests {
 
     /// Unit squares: parallel and 0.3 apart, side by side in one plane with a gap of 0.2, one
     /// crossing the other (0), one turned edge-on above the other's middle (corners over the
-    /// face), and one tilted with a corner over the face.
+    /// face), and one tilted with a corner over the face: their mid-surfaces' distances (h = 0),
+    /// and the thick gaps at h = 0.1: less h facing, less nothing side by side, less h/2 edge
+    /// against face.
     #[test]
-    fn parallelogram_distance_cases() {
+    fn thick_gap_cases() {
         let v = |x: f64, y: f64, z: f64| Vector3::new(x, y, z);
         let square =
             |o: Vector3<f64>, e1: Vector3<f64>, e2: Vector3<f64>| [o, o + e1, o + e1 + e2, o + e2];
+        let normal = |q: &[Vector3<f64>; 4]| (q[1] - q[0]).cross(&(q[3] - q[0])).normalize();
+        let gap = |p: &[Vector3<f64>; 4], q: &[Vector3<f64>; 4], h: f64| {
+            thick_gap(p, &normal(p), q, &normal(q), h)
+        };
         let base = square(v(0., 0., 0.), v(1., 0., 0.), v(0., 1., 0.));
         let above = square(v(0., 0., 0.3), v(1., 0., 0.), v(0., 1., 0.));
-        assert!((parallelogram_distance(&base, &above) - 0.3).abs() < 1e-15);
         let beside = square(v(1.2, 0., 0.), v(1., 0., 0.), v(0., 1., 0.));
-        assert!((parallelogram_distance(&base, &beside) - 0.2).abs() < 1e-15);
         let through = square(v(0.5, 0.25, -0.5), v(0., 0.5, 0.), v(0., 0., 1.));
-        assert_eq!(parallelogram_distance(&base, &through), 0.0);
         let edge_on = square(v(0.5, 0.2, 0.4), v(0., 0.6, 0.), v(0., 0., 1.));
-        assert!((parallelogram_distance(&base, &edge_on) - 0.4).abs() < 1e-15);
         // A corner over the face, not above any edge: a tilted square whose lowest corner sits
         // 0.25 above the base's centre.
         let tilted = square(v(0.5, 0.5, 0.25), v(0.3, 0.0, 0.5), v(0.0, 0.3, 0.5));
-        assert!((parallelogram_distance(&base, &tilted) - 0.25).abs() < 1e-15);
+        for (q, d, thick) in [
+            (&above, 0.3, 0.2),
+            (&beside, 0.2, 0.2),
+            (&through, 0.0, -0.1),
+            (&edge_on, 0.4, 0.35),
+        ] {
+            assert!((gap(&base, q, 0.0) - d).abs() < 1e-15, "{q:?}");
+            assert!((gap(&base, q, 0.1) - thick).abs() < 1e-15, "{q:?}");
+            assert!((gap(q, &base, 0.1) - thick).abs() < 1e-15, "{q:?}");
+        }
+        assert!((gap(&base, &tilted, 0.0) - 0.25).abs() < 1e-15);
         // The separating-axis gap: exact for the coplanar pair along x, 0 where the extents
         // overlap, and never above the distance.
         assert!((axis_gap(&base, &beside, &v(2., 0., 0.)) - 0.2).abs() < 1e-15);
         assert_eq!(axis_gap(&base, &above, &v(1., 0., 0.)), 0.0);
         for q in [&above, &beside, &through, &edge_on, &tilted] {
             for axis in [v(1., 0., 0.), v(0., 1., 0.), v(0., 0., 1.), v(1., 2., -0.5)] {
-                assert!(axis_gap(&base, q, &axis) <= parallelogram_distance(&base, q) + 1e-15);
+                assert!(axis_gap(&base, q, &axis) <= gap(&base, q, 0.0) + 1e-15);
             }
         }
     }

@@ -82,20 +82,25 @@ impl RodState {
         [a - half, b - half, b + half, a + half]
     }
 
-    /// Smallest distance between the mid-surfaces of non-adjacent segments [m] (∞ if none are
-    /// listed): each segment a parallelogram, its centreline swept by its width along its
-    /// frame's d_y ([`Self::mid_surface`], [`clearance::parallelogram_distance`]). A film's edges touch before its
-    /// centrelines come within a thickness: a flap rolling over its neighbour, or a wide film
-    /// curling across its width.
+    /// Smallest gap between the pieces of film of non-adjacent segments plus the thickness h,
+    /// so that the pieces touch where it falls below h [m] (∞ if no pairs are listed). Each
+    /// segment is a parallelogram, its centreline swept by its width along its frame's d_y
+    /// ([`Self::mid_surface`]), of thickness h about it ([`clearance::thick_gap`]): faces
+    /// facing each other touch at a mid-surface distance of h, edges side by side in one plane
+    /// (the finger's flaps across a cut narrower than h) only when they meet. A film's edges
+    /// touch before its centrelines come within a thickness: a flap rolling over its
+    /// neighbour, or a wide film curling across its width.
     pub fn min_clearance(&self, body: &RodBody) -> f64 {
+        let h = body.thickness;
         let quads: Vec<_> = (0..body.segs.len())
             .map(|e| self.mid_surface(body, e))
             .collect();
-        // A pair's centreline distance bounds its mid-surfaces' distance from above. From below:
+        // A pair's gap is at most its centreline distance (so the result at most that plus h).
+        // From below, the gap plus h is at least the mid-surfaces' distance, which is at least
         // the centreline distance less both half-widths, and the gap between the two pieces'
         // extents along either centreline (a separating axis; on a wide film the one that
-        // counts). The exact distance is needed only where the lower bound is under the best
-        // upper bound.
+        // counts). The exact gap is needed only where the lower bound is under the best upper
+        // bound.
         let bounds: Vec<(f64, f64)> = body
             .contact_pairs
             .iter()
@@ -118,13 +123,15 @@ impl RodState {
                         &quads[j],
                         &(self.x[sj.b] - self.x[sj.a]),
                     ));
-                (lower, d)
+                (lower, d + h)
             })
             .collect();
+        let normal = |e: usize| self.r[e] * Vector3::z();
         let mut best = bounds.iter().map(|b| b.1).fold(f64::INFINITY, f64::min);
         for (&(i, j), &(lower, _)) in body.contact_pairs.iter().zip(&bounds) {
             if lower < best {
-                best = best.min(clearance::parallelogram_distance(&quads[i], &quads[j]));
+                let gap = clearance::thick_gap(&quads[i], &normal(i), &quads[j], &normal(j), h);
+                best = best.min(gap + h);
             }
         }
         best
