@@ -77,6 +77,9 @@ pub struct Stepper<'a> {
     eta: Option<f64>,
     /// The self-contact barrier between the centreline nodes.
     contact: Option<SelfContact>,
+    /// Each frame's R_{n−2} in the chart R ↦ log(R R_nᵀ), log(exp(−dₙ₋₁) exp(−dₙ)), when the
+    /// step's predictor is quadratic: its error estimate needs the same values.
+    before: Vec<Vector3<f64>>,
 }
 
 /// The film hydrodynamics of a stepper: the carried mesh, its workspace, and its resistance over
@@ -126,6 +129,7 @@ impl<'a> Stepper<'a> {
             last_update: (f64::INFINITY, f64::INFINITY),
             eta: None,
             contact: None,
+            before: Vec::new(),
             ref_load: {
                 let ei = body
                     .segs
@@ -190,6 +194,7 @@ impl<'a> Stepper<'a> {
         let (c1, c0) = bdf2::coefficients(dt, h1);
         let scheme = Scheme { c1, c0 };
         let qn = self.state.clone();
+        self.before.clear();
         // Predictor: the quadratic through the last three states (frames in the chart
         // R ↦ log(R R_nᵀ), as in `milne`), the line through two after a start, or the current
         // state; shortened so that no contact pair jumps its gap. The drag is frozen there.
@@ -208,12 +213,20 @@ impl<'a> Stepper<'a> {
                         qn.x[i] * (l0 - 1.0) + p.x[i] * l1 + pp * l2
                     })
                     .collect();
+                if quadratic {
+                    self.before = h
+                        .rot_step
+                        .iter()
+                        .zip(&h.rot_step2)
+                        .map(|(d1, d2)| log(&(exp(&-d2) * exp(&-d1))))
+                        .collect();
+                }
                 let mut turn: Vec<_> = h
                     .rot_step
                     .iter()
-                    .zip(&h.rot_step2)
-                    .map(|(d1, d2)| match quadratic {
-                        true => -d1 * l1 + log(&(exp(&-d2) * exp(&-d1))) * l2,
+                    .enumerate()
+                    .map(|(e, d1)| match quadratic {
+                        true => -d1 * l1 + self.before[e] * l2,
                         false => -d1 * l1,
                     })
                     .collect();
@@ -361,8 +374,12 @@ impl<'a> Stepper<'a> {
         let far_r = turn
             .iter()
             .zip(h.rot_step.iter().zip(&h.rot_step2))
-            .map(|(t, (d1, d2))| {
-                let before = log(&(exp(&-d2) * exp(&-d1)));
+            .enumerate()
+            .map(|(e, (t, (d1, d2)))| {
+                let before = match self.before.get(e) {
+                    Some(b) => *b,
+                    None => log(&(exp(&-d2) * exp(&-d1))),
+                };
                 (t - (-d1 * l1 + before * l2)).norm()
             })
             .fold(0.0, f64::max);
