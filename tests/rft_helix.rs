@@ -59,6 +59,7 @@ fn helix(r: f64, theta: f64, turns: usize, n: usize, handed: f64) -> (RodBody, R
         ends: (Vec::new(), Vec::new()),
         thickness: 1e-4,
         length: nodes.last().unwrap().x,
+        resolution: f64::INFINITY,
     };
     (
         body,

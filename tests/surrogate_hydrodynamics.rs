@@ -48,11 +48,12 @@ fn rigid_resistance_of_the_five_outlines() {
 }
 
 /// The slender limit of the hydrodynamics: the carangiform's outline stretched at fixed area to
-/// L/W = 10, 20 and 40. Every diagonal resistance of the surrogate's carried mesh is within 5 %
-/// of the full model's (seen: at most 4.6 % at L/W 10, 1.5 % at 40), and the largest deviation
-/// at L/W 40 is below that at 10: the two discretizations of the same Stokes problem meet as the
-/// film becomes a ribbon (RFT at L/W 40: 0.65 and 0.70 of the full model for rotation about y
-/// and z, `magswim resistance designs/carangiform.toml --aspect-ratio 40 --compare`).
+/// L/W = 10, 20 and 40. Every diagonal resistance of the surrogate's carried mesh is within 2 %
+/// of the full model's (seen: at most 0.3 % at L/W 10, 1.1 % at 20 and 40, with the carried
+/// mesh no longer along than half a drag length, models/surrogate.toml; before that rule
+/// 4.6 % at L/W 10 and 1.5 % at 40): the two discretizations of the same Stokes problem agree
+/// on a ribbon (RFT at L/W 40: 0.65 and 0.70 of the full model for rotation about y and z,
+/// `magswim resistance designs/carangiform.toml --aspect-ratio 40 --compare`).
 #[test]
 fn rigid_resistance_meets_in_the_slender_limit() {
     let rod = surrogate(&["hydrodynamics=film"]);
@@ -72,10 +73,9 @@ fn rigid_resistance_meets_in_the_slender_limit() {
         })
         .collect();
     assert!(
-        worst.iter().all(|w| *w < 0.05),
+        worst.iter().all(|w| *w < 0.02),
         "largest deviations {worst:?}"
     );
-    assert!(worst[2] < worst[0], "no closer at L/W 40: {worst:?}");
 }
 
 /// The rigid resistance of a ribbon twisted uniformly by `turns` turns about x (a helicoid),
@@ -158,4 +158,29 @@ fn film_surrogate_swims_the_carangiform_at_the_full_models_speed() {
     );
     assert_eq!(s.status, SimStatus::Steady);
     assert_eq!(f.status, SimStatus::Steady);
+}
+
+/// The slender limit swimming (issue 16, item 4): the carangiform's outline stretched at fixed
+/// area to L/W 40, Mn 100, Fn 5, 3 cycles (floppy on both models, the head's stroke decaying
+/// over about 30 drag lengths). The film surrogate is within 10 % of the full model (seen
+/// 0.00136 against 0.00150: 0.91; 0.94 and 0.93 at L/W 10 and 20, `magswim simulate
+/// designs/carangiform.toml --aspect-ratio AR --mn 100 --fn 5 --cycles 3`). That needs the
+/// drag-length rule of models/surrogate.toml: at 24 segments a length it was 0.77. RFT is
+/// 3.5× fast there: its drag, not its rod, is what is wrong at any L/W.
+#[test]
+fn film_surrogate_swims_a_slender_ribbon_at_the_full_models_speed() {
+    let mut d = design("designs/carangiform.toml", &[]);
+    d.set_aspect_ratio(40.0).unwrap();
+    d.set_mn(100.0).unwrap();
+    d.set_fn(5.0).unwrap();
+    let opts = magswim::sim::RunOptions {
+        cycles: 3,
+        ..Default::default()
+    };
+    let blpc = |m: &dyn Simulator| m.simulate(&d, &opts).unwrap().metrics.blpc;
+    let full = blpc(&FullModel::load(Some(&repo("designs/x.toml")), &[]).unwrap());
+    let film = blpc(&surrogate(&["hydrodynamics=film"]));
+    let rft = blpc(&surrogate(&[]));
+    assert!((film / full - 1.0).abs() < 0.10, "film {film} full {full}");
+    assert!(rft / full > 2.0, "RFT {rft} full {full}");
 }

@@ -5,7 +5,7 @@
 //! finger-shaped film is three flap rods joined rigidly (by stiff penalties) to the rear end of a
 //! base rod, at their lateral offsets.
 use crate::design::{Design, FingerSpec, Outline, Part};
-use crate::rod::drag::DragCoefficients;
+use crate::rod::drag::{DragCoefficients, drag_length};
 use crate::rod::plate::plate_factor;
 use crate::rod::settings::RodSettings;
 use nalgebra::Vector3;
@@ -80,6 +80,10 @@ pub struct RodBody {
     pub thickness: f64,
     /// Body length L [m].
     pub length: f64,
+    /// The longest element the discretization may have [m]: the drag length over
+    /// `segments_per_drag_length` (∞ without that rule); the carried mesh of the film
+    /// hydrodynamics keeps its elements as short along the film.
+    pub resolution: f64,
 }
 
 struct Builder<'a> {
@@ -273,9 +277,14 @@ impl RodBody {
                 ends: (Vec::new(), Vec::new()),
                 thickness: design.thickness(),
                 length: design.length(),
+                resolution: settings
+                    .segments_per_drag_length
+                    .map_or(f64::INFINITY, |k| drag_length(&settings.drag, design) / k),
             },
         };
-        let n = settings.segments_per_length;
+        let n = settings
+            .segments_per_length
+            .max((design.length() / b.body.resolution).ceil() as usize);
         match (design.geometry.outline, design.geometry.finger) {
             (Outline::Finger, Some(f)) => b.finger(&f, n),
             _ => {

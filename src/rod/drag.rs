@@ -22,6 +22,7 @@
 //!   t + yτ d_z, broadside velocity ωy d_z when spinning) gives, per unit length, the coupling
 //!   f·t = χ ω and τ_t = χ (v·t) with χ = (ζ_b − ζ∥) τ w²/12 (our derivation; symmetric, as the
 //!   reciprocal theorem requires). With it a field- or drag-twisted ribbon propels itself.
+use crate::design::Design;
 use crate::numerics::so3::inv_left_jacobian;
 use crate::rod::body::RodBody;
 use crate::rod::settings::DragSettings;
@@ -66,6 +67,18 @@ impl DragCoefficients {
         self.chiral = factor * (self.broadside - self.parallel);
         self
     }
+}
+
+/// The drag length ℓ_ω = (E I/(ζ_b ω))^{1/4} of `design` [m]: the length over which a bending
+/// wave driven at ω = 2π f decays along a film of bending stiffness E I = E W h³/12 in the
+/// broadside drag ζ_b of the ribbon rule (Wiggins & Goldstein 1998, Phys. Rev. Lett. 80, 3879;
+/// Lauga & Powers 2009, §4). L/ℓ_ω is the sperm number; at fixed area it grows as
+/// (L/W)^{5/8}, so a slender film carries many decaying waves along its length.
+pub fn drag_length(s: &DragSettings, design: &Design) -> f64 {
+    let (l, w, h) = (design.length(), design.width(), design.thickness());
+    let zeta = DragCoefficients::ribbon(s, l, w, h, design.viscosity()).broadside;
+    let ei = design.youngs_modulus() * w * h.powi(3) / 12.0;
+    (ei / (zeta * 2.0 * PI * design.frequency())).powf(0.25)
 }
 
 /// Drag of one segment in a given frame, for midpoint velocity v and angular velocity ω:

@@ -112,8 +112,12 @@ impl FilmDrag {
             across_over_along: ACROSS_OVER_ALONG,
         };
         // Elements no longer than the narrowest part is wide (a slender film's mesh follows its
-        // width along its length as well).
-        let mesh = mesh_graded(design, (element_size_over_l * l).min(narrowest), grading)
+        // width along its length as well), nor than the rod's resolution (the drag length's
+        // share, so that the carried mesh resolves the waves the rod does).
+        let along = (element_size_over_l * l)
+            .min(narrowest)
+            .min(body.resolution);
+        let mesh = mesh_graded(design, along, grading)
             .map_err(|e| format!("surrogate.film_element_over_l: {e}"))?;
         let (graded, smooth) = ORDERS;
         let quad = FilmQuadrature::with_orders(&mesh.nodes, &mesh.triangles, graded, smooth)

@@ -14,6 +14,11 @@ validated_settings! {
     pub struct RodSettings {
         /// Segments per body length L (the finger film splits them between base and flaps).
         pub segments_per_length: usize => count(4, 2000),
+        /// Segments per drag length ℓ_ω = (E I/(ζ_b ω))^{1/4}, at the least
+        /// ([`crate::rod::drag::drag_length`]): a long film driven hard bends in waves that
+        /// decay over ℓ_ω, which `segments_per_length` alone does not resolve; absent: no rule.
+        #[serde(default)]
+        pub segments_per_drag_length: Option<f64> => optional_above(0.0, 1e3),
         /// Time steps per field period.
         pub steps_per_cycle: usize => count(10, 1_000_000),
         /// Shear stiffness of the Kirchhoff penalty as a multiple of the axial stiffness E A.
