@@ -29,9 +29,10 @@ fn lag(model: &dyn Simulator, d: &Design) -> f64 {
 
 /// The head is magnetized across its whole width, so |m⊥| = M L0 W h (the rod's moment sum is
 /// within 0.2 % of it, seen 0.17 % low: the segment that straddles the head's end averages 32
-/// samples of the profile) and the bound is the outline's alone, 2π R_xx/(μ W² L) (to 1e-12). On the full model it is
-/// Mn/Fn = 10.6 (seen 10.66): the paper's best point of this swimmer, (53, 15), is at a third of
-/// it, where no synchronous rotation exists (both models: lag 86°, README).
+/// samples of the profile) and the bound is the outline's alone, 2π R_xx/(μ W² L) (to 1e-12).
+/// On the full model it is Mn/Fn = 10.6 (seen 10.66): the paper's best point of this swimmer,
+/// (53, 15), is at a third of it, where no synchronous rotation exists (both models: lag 86°,
+/// README).
 #[test]
 fn bound_of_the_drag_induced_outline() {
     let rod = common::surrogate(&[]);
@@ -53,7 +54,7 @@ fn bound_of_the_drag_induced_outline() {
 }
 
 /// A stiff ribbon (E × 10⁴, so it spins rigidly) at f = 0.5 f* and 0.8 f* lags the field by
-/// asin(f/f*) = 30° and 53.13° on each model with its own resistance (seen 30.000° and 53.130°
+/// asin(f/f*) = 30° and 53.13°, within 0.1°, on each model with its own resistance (seen 30.000° and 53.130°
 /// on the surrogate, 29.990° and 53.112° on the full model; the mean over 3 cycles, the start
 /// included), and at 1.25 f* it tumbles (mean lag beyond 80°, seen 105° and 98°).
 #[test]
@@ -63,11 +64,11 @@ fn a_stiff_ribbon_lags_by_the_torque_balance() {
         "designs/drag-induced.toml",
         &["material.youngs_modulus_kpa=850000"],
     );
-    let models: [(&str, Box<dyn Simulator>, f64); 2] = [
-        ("surrogate", Box::new(common::surrogate(&[])), 0.1),
-        ("full", Box::new(full()), 0.1),
+    let models: [(&str, Box<dyn Simulator>); 2] = [
+        ("surrogate", Box::new(common::surrogate(&[]))),
+        ("full", Box::new(full())),
     ];
-    for (name, model, tol) in &models {
+    for (name, model) in &models {
         let f_star = step_out_frequency(
             &stiff,
             &rod.settings,
@@ -80,7 +81,7 @@ fn a_stiff_ribbon_lags_by_the_torque_balance() {
             if ratio < 1.0 {
                 let expected = ratio.asin().to_degrees();
                 assert!(
-                    (seen - expected).abs() < *tol,
+                    (seen - expected).abs() < 0.1,
                     "{name} at {ratio} f*: {seen}° against {expected}°"
                 );
             } else {

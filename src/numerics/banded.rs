@@ -87,12 +87,13 @@ impl BandedLu {
                 return Err(BandedError::Singular { column: k });
             }
             self.pivots[k] = p;
-            let len = last_col - k + 1;
             if p != k {
+                // Rows k and p over columns k..=last_col (the fill reach).
+                let span = last_col - k + 1;
                 let (lo, hi) = self.rows.split_at_mut(p * w);
                 let a = k * w + kl;
                 let b = k + kl - p;
-                lo[a..a + len].swap_with_slice(&mut hi[b..b + len]);
+                lo[a..a + span].swap_with_slice(&mut hi[b..b + span]);
                 self.ends.swap(k, p);
             }
             // Columns of row k beyond its end are zero: the updates stop there.

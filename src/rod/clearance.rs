@@ -43,8 +43,8 @@ fn segment_offset(
 /// Gap between two pieces of a film of thickness `h`, each a parallelogram mid-surface given by
 /// its corners in order (p[0], p[1], p[2] = p[1] + p[3] − p[0], p[3]) and its unit normal. For
 /// convex flat pieces the closest points lie on two edges or at a corner over the other's face,
-/// unless an edge crosses the other's face. At every candidate pair of closest points at every candidate pair of closest points
-/// (edge to edge, corner over face) at distance d along the unit vector d̂ between them, the
+/// unless an edge crosses the other's face. At every candidate pair of closest points (edge to
+/// edge, corner over face) at distance d along the unit vector d̂ between them, it takes the
 /// mid-surfaces' distance less the half-thickness each piece has along d̂,
 /// d − (h/2)(|n_p·d̂| + |n_q·d̂|), and the least of these. Faces facing each other touch at
 /// d = h, edges side by side in one plane only at d = 0 (a cut between two flaps is open until

@@ -90,6 +90,12 @@ struct Film<'a> {
     resistance: Mat<f64>,
 }
 
+/// R_{n−2} of a frame in the chart R ↦ log(R R_nᵀ), from its last two turns dₙ = log(R_n R_{n−1}ᵀ)
+/// (`d1`) and dₙ₋₁ (`d2`): log(exp(−dₙ₋₁) exp(−dₙ)).
+fn turn_before(d1: &Vector3<f64>, d2: &Vector3<f64>) -> Vector3<f64> {
+    log(&(exp(&-d2) * exp(&-d1)))
+}
+
 /// Coefficients of q̇ ≈ c1 (q − q_n) − c0 (q_n − q_{n−1}).
 #[derive(Clone, Copy)]
 struct Scheme {
@@ -214,12 +220,9 @@ impl<'a> Stepper<'a> {
                     })
                     .collect();
                 if quadratic {
-                    self.before = h
-                        .rot_step
-                        .iter()
-                        .zip(&h.rot_step2)
-                        .map(|(d1, d2)| log(&(exp(&-d2) * exp(&-d1))))
-                        .collect();
+                    let turns = h.rot_step.iter().zip(&h.rot_step2);
+                    self.before
+                        .extend(turns.map(|(d1, d2)| turn_before(d1, d2)));
                 }
                 let mut turn: Vec<_> = h
                     .rot_step
@@ -376,10 +379,10 @@ impl<'a> Stepper<'a> {
             .zip(h.rot_step.iter().zip(&h.rot_step2))
             .enumerate()
             .map(|(e, (t, (d1, d2)))| {
-                let before = match self.before.get(e) {
-                    Some(b) => *b,
-                    None => log(&(exp(&-d2) * exp(&-d1))),
-                };
+                let before = self
+                    .before
+                    .get(e)
+                    .map_or_else(|| turn_before(d1, d2), |b| *b);
                 (t - (-d1 * l1 + before * l2)).norm()
             })
             .fold(0.0, f64::max);
