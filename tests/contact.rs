@@ -255,3 +255,43 @@ fn surrogate_clearance_is_the_gap_between_film_pieces() {
         "{clearance} vs half the cut less h/2, {expected}"
     );
 }
+
+/// The full model's clearance ([`node_clearance`]) is the gap between pieces of film of
+/// thickness h, with neighbours skipped along the film, not in a straight line. On the flat
+/// finger-shaped film at the default mesh the nodes on the two sides of a cut are not
+/// neighbours (a straight-line exclusion of 3 h, 0.555 mm, hid them), and since edges side by
+/// side in one plane touch only when they meet, the gap is the cuts' width, 0.3 mm = 1.62 h
+/// (to 1e-9; nodes face each other across the cut). The carangiform film folded in half about
+/// x = L/2, its second half a sheet 1.5 h above the first, faces itself: the gap is 0.5 h, the
+/// sheets' distance less h (to 1e-9).
+#[test]
+fn full_model_clearance_is_the_gap_between_film_pieces_along_the_film() {
+    use magswim::numerics::parallel::Par;
+    use magswim::sim::contact::{EXCLUSION_OVER_H, node_clearance};
+    let gap_of = |mesh: &magswim::shell::mesh::ShellMesh, x: &[Vector3<f64>], h: f64| {
+        let neighbours = mesh.neighbours_within(EXCLUSION_OVER_H * h);
+        node_clearance(x, &mesh.node_normals(x), &neighbours, h, Par::Seq) - h
+    };
+    let d = common::design("designs/finger-shaped.toml", &[]);
+    let h = d.thickness();
+    let mesh = mesh_design(&d, 0.046 * d.length()).unwrap();
+    let cut = 0.06 * d.width();
+    let gap = gap_of(&mesh, &mesh.nodes, h);
+    assert!((gap / cut - 1.0).abs() < 1e-9, "{gap} vs the cut {cut}");
+    let d = common::design("designs/carangiform.toml", &[]);
+    let (h, l) = (d.thickness(), d.length());
+    let mesh = mesh_design(&d, 0.046 * l).unwrap();
+    let folded: Vec<Vector3<f64>> = mesh
+        .nodes
+        .iter()
+        .map(|p| {
+            if p.x > 0.5 * l {
+                Vector3::new(l - p.x, p.y, 1.5 * h)
+            } else {
+                *p
+            }
+        })
+        .collect();
+    let gap = gap_of(&mesh, &folded, h);
+    assert!((gap / (0.5 * h) - 1.0).abs() < 1e-9, "{gap} vs {}", 0.5 * h);
+}

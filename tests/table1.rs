@@ -17,6 +17,7 @@ fn search_reports_a_steady_point_no_slower_than_its_seed() {
     let found = best_by_search(
         ModelKind::Surrogate,
         &design,
+        FN_RANGE,
         &[(526.0, 5.0)],
         12,
         3,

@@ -32,6 +32,47 @@ pub const SWIMMERS: [(&str, &str); 5] = [
     ("anguilliform", "anguilliform-like"),
 ];
 
+/// How the paper's fluid numbers are read. As ../shared/SPEC.md defines Fn, with the field's
+/// frequency f (the tool's Fn); or formed with the angular frequency ω = 2πf, which the paper's
+/// points fit better (README, "The fluid number's frequency: f or ω?"), so that every Fn of the
+/// paper (the studies' axes, the search range, the paper's points) is divided by 2π before it
+/// is run. The tool's own definition does not change.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FnUnits {
+    Frequency,
+    Angular,
+}
+
+impl FnUnits {
+    /// The tool's Fn per unit of the paper's.
+    pub fn scale(self) -> f64 {
+        match self {
+            FnUnits::Frequency => 1.0,
+            FnUnits::Angular => 1.0 / std::f64::consts::TAU,
+        }
+    }
+
+    /// The command-line flag that selects it.
+    fn flag(self) -> &'static str {
+        match self {
+            FnUnits::Frequency => "",
+            FnUnits::Angular => " --fn-units omega",
+        }
+    }
+
+    /// How the report names the reading.
+    fn describe(self) -> &'static str {
+        match self {
+            FnUnits::Frequency => {
+                "Fn as the tool defines it (with the frequency f), the paper's numbers as printed"
+            }
+            FnUnits::Angular => {
+                "the paper's Fn read as formed with ω = 2πf: every Fn of the paper (axes, search range, its points) divided by 2π; the Fn columns below are the tool's (f)"
+            }
+        }
+    }
+}
+
 /// One study: a name, the (x, y) axes of its map, and the plan's axes block.
 struct Study {
     name: &'static str,
@@ -64,8 +105,8 @@ fn search_budget(model: ModelKind) -> usize {
 }
 
 /// The studies and cycles per point on `model`: the paper's ranges, sampled finely on the
-/// surrogate and coarsely on the full model.
-fn studies(model: ModelKind) -> (Vec<Study>, usize, &'static str) {
+/// surrogate and coarsely on the full model, with every Fn times `scale` ([`FnUnits::scale`]).
+fn studies(model: ModelKind, scale: f64) -> (Vec<Study>, usize, &'static str) {
     let (mn, fn_, l0, ar, cycles, grid) = match model {
         ModelKind::Surrogate => (
             linspace(0.0, 500.0, 11),
@@ -84,6 +125,7 @@ fn studies(model: ModelKind) -> (Vec<Study>, usize, &'static str) {
             "coarse grid for the full model: Mn 100, 300, 500; Fn 5, 15, 30; L0/L 0.25, 0.5, 1; L/W 1, 4, 8; 3 cycles a point",
         ),
     };
+    let fn_: Vec<f64> = fn_.iter().map(|f| f * scale).collect();
     let studies = vec![
         Study {
             name: "mn_fn",
@@ -103,7 +145,7 @@ fn studies(model: ModelKind) -> (Vec<Study>, usize, &'static str) {
             name: "ar_mn",
             x: "aspect_ratio",
             y: "mn",
-            axes: axis("aspect_ratio", &ar) + &axis("mn", &mn) + &axis("fn", &[10.0]),
+            axes: axis("aspect_ratio", &ar) + &axis("mn", &mn) + &axis("fn", &[10.0 * scale]),
             sets: vec![],
         },
     ];
@@ -283,7 +325,7 @@ fn run_study(
 /// steady and unsteady points of this model's grid, the paper's point and, on the full model,
 /// the best steady point of the surrogate's Mn × Fn map (run into `out/stem/mn_fn_surrogate`).
 fn search_table1(
-    model: ModelKind,
+    (model, units): (ModelKind, FnUnits),
     designs: &Path,
     stem: &str,
     (grid, paper_point): ([Best; 2], Option<(f64, f64)>),
@@ -294,7 +336,7 @@ fn search_table1(
     let mut seeds: Vec<(f64, f64)> = grid.iter().flatten().map(|b| (b.1, b.2)).collect();
     seeds.extend(paper_point);
     if model == ModelKind::Full {
-        let (surrogate_studies, surrogate_cycles, _) = studies(ModelKind::Surrogate);
+        let (surrogate_studies, surrogate_cycles, _) = studies(ModelKind::Surrogate, units.scale());
         let st = &surrogate_studies[0];
         let results = run_study(
             ModelKind::Surrogate,
@@ -311,6 +353,7 @@ fn search_table1(
     best_by_search(
         model,
         &design,
+        fn_range(units),
         &seeds,
         search_budget(model),
         cycles,
@@ -318,10 +361,17 @@ fn search_table1(
     )
 }
 
+/// The paper's Fn range in the tool's units under `units`.
+fn fn_range(units: FnUnits) -> (f64, f64) {
+    (FN_RANGE.0 * units.scale(), FN_RANGE.1 * units.scale())
+}
+
 /// Runs every study of every swimmer on `model` into `out` (resumable: finished points are kept)
-/// and writes `out/report.md`. `designs` is the folder of the five design files.
-pub fn reproduce(model: ModelKind, designs: &Path, out: &Path) -> Result<PathBuf> {
-    let (studies, cycles, grid) = studies(model);
+/// with the paper's Fn read in `units`, and writes `out/report.md`. `designs` is the folder of
+/// the five design files.
+pub fn reproduce(model: ModelKind, units: FnUnits, designs: &Path, out: &Path) -> Result<PathBuf> {
+    let s = units.scale();
+    let (studies, cycles, grid) = studies(model, s);
     let model_name = model.name();
     std::fs::create_dir_all(out.join("plans"))?;
     let designs = std::fs::canonicalize(designs)
@@ -349,9 +399,9 @@ pub fn reproduce(model: ModelKind, designs: &Path, out: &Path) -> Result<PathBuf
                 st.y
             )?;
             if st.name == "mn_fn" {
-                let paper_point = paper.get(paper_name).map(|p| (p.mn, p.fn_));
+                let paper_point = paper.get(paper_name).map(|p| (p.mn, p.fn_ * s));
                 let grid = ([steady, unsteady], paper_point);
-                let found = search_table1(model, &designs, stem, grid, cycles, out)?;
+                let found = search_table1((model, units), &designs, stem, grid, cycles, out)?;
                 table.push((paper_name, found, steady, unsteady));
             }
         }
@@ -363,10 +413,12 @@ pub fn reproduce(model: ModelKind, designs: &Path, out: &Path) -> Result<PathBuf
     )?;
     writeln!(
         md,
-        "Written by magswim {} (`magswim reproduce --model {model_name}`). Grid: {grid}. The best \
+        "Written by magswim {} (`magswim reproduce --model {model_name}{}`). Grid: {grid}. The best \
          point is over steady runs (periodic within the steady tolerance); the best unsteady run \
-         is shown beside it, since its blpc is that of a cycle still changing.\n",
-        env!("CARGO_PKG_VERSION")
+         is shown beside it, since its blpc is that of a cycle still changing. Fluid number: {}.\n",
+        env!("CARGO_PKG_VERSION"),
+        units.flag(),
+        units.describe()
     )?;
     writeln!(
         md,
@@ -381,8 +433,8 @@ pub fn reproduce(model: ModelKind, designs: &Path, out: &Path) -> Result<PathBuf
          beside it.\n",
         short(MN_RANGE.0),
         short(MN_RANGE.1),
-        short(FN_RANGE.0),
-        short(FN_RANGE.1),
+        short(fn_range(units).0),
+        short(fn_range(units).1),
         search_budget(model)
     )?;
     writeln!(
@@ -394,7 +446,9 @@ pub fn reproduce(model: ModelKind, designs: &Path, out: &Path) -> Result<PathBuf
     for (name, found, steady, unsteady) in &table {
         let (pb, pm, pf) = paper
             .get(*name)
-            .map_or((f64::NAN, f64::NAN, f64::NAN), |p| (p.blpc, p.mn, p.fn_));
+            .map_or((f64::NAN, f64::NAN, f64::NAN), |p| {
+                (p.blpc, p.mn, p.fn_ * s)
+            });
         let (b, at, ratio) = match found.best {
             Some(b) => {
                 best_points.insert(name.to_string(), (b.1, b.2));
@@ -408,7 +462,8 @@ pub fn reproduce(model: ModelKind, designs: &Path, out: &Path) -> Result<PathBuf
         };
         writeln!(
             md,
-            "| {name} | {pb} | ({pm}, {pf}) | {b} | {at} | {ratio} | {} ({}) | {} | {} |",
+            "| {name} | {pb} | ({pm}, {}) | {b} | {at} | {ratio} | {} ({}) | {} | {} |",
+            short(pf),
             found.evaluations,
             found.steady,
             describe(*steady),
@@ -437,7 +492,7 @@ pub fn reproduce(model: ModelKind, designs: &Path, out: &Path) -> Result<PathBuf
     writeln!(md, "|---|---|---|---|---|---|---|")?;
     for (stem, name) in SWIMMERS {
         if let Some(p) = paper.get(name) {
-            let at = best_points.get(name).copied().unwrap_or((p.mn, p.fn_));
+            let at = best_points.get(name).copied().unwrap_or((p.mn, p.fn_ * s));
             let path = designs.join(format!("{stem}.toml"));
             writeln!(md, "{}", behaviour_row(model, &path, name, p, at)?)?;
         }
@@ -476,5 +531,30 @@ mod tests {
         for (_, name) in SWIMMERS {
             assert!(p.contains_key(name), "{name}");
         }
+    }
+
+    /// Read with ω, the paper's Fn 15 (the drag-induced point) is the tool's 2.387 (README's
+    /// table), and every Fn the studies run is the paper's over 2π: the axes, the L/W study's
+    /// Fn 10 and the search range; Mn and L0/L are unchanged.
+    #[test]
+    fn omega_units_divide_every_paper_fn_by_two_pi() {
+        let s = FnUnits::Angular.scale();
+        assert!((15.0 * s - 2.387).abs() < 5e-4);
+        let (f, o) = (
+            studies(ModelKind::Full, 1.0).0,
+            studies(ModelKind::Full, s).0,
+        );
+        for (a, b) in f.iter().zip(&o) {
+            assert_eq!(a.sets, b.sets);
+            assert_ne!(a.axes, b.axes);
+        }
+        assert!(o[0].axes.contains(&format!("{:?}", 30.0 * s)));
+        assert!(o[2].axes.contains(&format!("{:?}", 10.0 * s)));
+        assert!(
+            o[2].axes.contains("[1.0, 4.0, 8.0]") && o[0].axes.contains("[100.0, 300.0, 500.0]")
+        );
+        let (lo, hi) = fn_range(FnUnits::Angular);
+        assert_eq!((lo, hi), (FN_RANGE.0 * s, FN_RANGE.1 * s));
+        assert_eq!(fn_range(FnUnits::Frequency), FN_RANGE);
     }
 }

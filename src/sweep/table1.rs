@@ -34,7 +34,8 @@ pub struct Found {
     pub steady: usize,
 }
 
-/// Searches the design at `design` on `model` for its best steady |blpc| over Mn × Fn, from the
+/// Searches the design at `design` on `model` for its best steady |blpc| over Mn ∈ [`MN_RANGE`]
+/// × Fn ∈ `fn_range` (the paper's [`FN_RANGE`], or it converted to other units), from the
 /// (Mn, Fn) `seeds` and a Halton start, within `budget` evaluations of `cycles` cycles, with
 /// its checkpoint in `dir` (an unfinished search continues). Feasible points are steady, clear
 /// of self-contact, propelling and following the field (the optimizer's margins, without
@@ -42,6 +43,7 @@ pub struct Found {
 pub fn best_by_search(
     model: ModelKind,
     design: &Path,
+    fn_range: (f64, f64),
     seeds: &[(f64, f64)],
     budget: usize,
     cycles: usize,
@@ -54,7 +56,7 @@ pub fn best_by_search(
     };
     let problem = SwimmerProblem {
         base: Setup::load(design, &[], &[model])?,
-        variables: vec![bound("mn", MN_RANGE), bound("fn", FN_RANGE)],
+        variables: vec![bound("mn", MN_RANGE), bound("fn", fn_range)],
         parameters: vec![Parameter::Mn, Parameter::Fn],
         model,
         cycles,
@@ -67,12 +69,12 @@ pub fn best_by_search(
     let inside = |v: f64, (lo, hi): (f64, f64)| v.clamp(lo, hi);
     let mut starts: Vec<Vec<f64>> = seeds
         .iter()
-        .map(|&(mn, fn_)| vec![inside(mn, MN_RANGE), inside(fn_, FN_RANGE)])
+        .map(|&(mn, fn_)| vec![inside(mn, MN_RANGE), inside(fn_, fn_range)])
         .collect();
     starts.extend(halton(&problem.variables, STARTS));
     let settings = Settings {
-        lower: vec![MN_RANGE.0, FN_RANGE.0],
-        upper: vec![MN_RANGE.1, FN_RANGE.1],
+        lower: vec![MN_RANGE.0, fn_range.0],
+        upper: vec![MN_RANGE.1, fn_range.1],
         budget,
         ..Default::default()
     };
