@@ -1,5 +1,6 @@
 //! The whirling threshold of the drag-induced swimmer (designs/drag-induced.toml) against the
-//! linear stability of its twirling tail (src/reference/whirling.rs).
+//! linear stability of its twirling tail (src/reference/whirling.rs), and its one-way swimming
+//! when the field's rotation is reversed.
 //!
 //! The reference brackets the free swimmer's head between two limits: clamped (the head holds
 //! the tail's tangent: Fn 2.760) and a pivot (the head, magnetized across the width, meets no
@@ -163,4 +164,39 @@ fn full_model_whirls_where_the_film_surrogate_does() {
     }
     let rft_below = run(&rft, frames, 3.0, 12);
     assert!(grows(&rft_below, 10.0), "RFT at 3.0: {rft_below:?}");
+}
+
+/// The paper's drag-induced swimmer is not bi-directional: its helix is set by the film, not by
+/// the field's sense. Reversing the rotation at the start of cycle 4 of 8 (Mn 500, Fn 2.5,
+/// where it swims steadily as a twisted ribbon below the whirling onset) leaves it swimming the
+/// same way at nearly the same speed on all three models: completeness (−blpc after over blpc
+/// before) below −0.9 (seen −0.98 on both surrogates, −0.99 on the full model at the coarse
+/// mesh of the test above).
+#[test]
+fn drag_induced_keeps_its_direction_when_the_rotation_reverses() {
+    use magswim::numerics::parallel::Par;
+    use magswim::sim::ReversalProtocol;
+    use magswim::study::reverse::reverse;
+    let sets: Vec<String> = ["element_size_over_l=0.07", "steps_per_cycle=50"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let full = magswim::fsi::FullModel::load(Some(&common::repo("designs/x.toml")), &sets).unwrap();
+    let film = common::surrogate(&["hydrodynamics=film"]);
+    let rft = common::surrogate(&[]);
+    let d = common::design_at("designs/drag-induced.toml", 500.0, 2.5);
+    let models: [(&str, &dyn Simulator); 3] = [("rft", &rft), ("film", &film), ("full", &full)];
+    for (name, model) in models {
+        let r = reverse(
+            model,
+            &d,
+            (4, 8),
+            (ReversalProtocol::OnTheFly, 1),
+            0.005,
+            Par::rayon(0),
+        )
+        .unwrap();
+        assert!(r.before_blpc > 0.05, "{name}: {r:?}");
+        assert!(!r.reverses && r.completeness < -0.9, "{name}: {r:?}");
+    }
 }
