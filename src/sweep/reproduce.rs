@@ -281,13 +281,21 @@ fn behaviour_row(
         0 => "no",
         _ => "partially",
     };
+    // A reversal run that stopped early (diverged or in contact) has no blpc after the switch.
+    let reverses = if rv.completeness.is_finite() {
+        format!(
+            "{} (completeness {})",
+            if rv.reverses { "yes" } else { "no" },
+            short(rv.completeness)
+        )
+    } else {
+        format!("not measured: the run ended {}", rv.status.as_str())
+    };
     Ok(format!(
-        "| {name} | ({}, {}) | {} | {} (completeness {}) | {} | {overall}: {} | {} |",
+        "| {name} | ({}, {}) | {} | {reverses} | {} | {overall}: {} | {} |",
         short(mn),
         short(fn_),
         p.bidirectional,
-        if rv.reverses { "yes" } else { "no" },
-        short(rv.completeness),
         p.stability,
         axes.join(", "),
         st.reference_status
