@@ -114,14 +114,12 @@ fn swim(full: bool, design: &str, mn: f64, fn_: f64, sets: &[&str]) -> SimOutcom
 /// in substeps, every one within the tolerance, and the run finds what it finds at 100 output
 /// steps: the same status in the same cycle and blpc within 3 %. Seen: the finger-shaped film on
 /// the surrogate (Mn 100, Fn 5) unsteady at blpc 0.1743 against 0.1746; the drag-induced film
-/// on the full model (Mn 300, Fn 15) self_contact in cycle 3 at 0.03238 against 0.03253 (its
-/// ends touch at a gap of −0.02 h; at Mn 100, the case before the full model's thick-film
-/// gap, the touch became a graze of −0.003 h that the 10-step run's coarser checks miss).
+/// on the full model (Mn 100, Fn 15) self_contact in cycle 2 at 0.0355 against 0.0358.
 #[test]
 fn error_control_rescues_a_run_that_diverges_at_fixed_steps() {
     for (full, design, mn, fn_) in [
         (false, "designs/finger-shaped.toml", 100.0, 5.0),
-        (true, "designs/drag-induced.toml", 300.0, 15.0),
+        (true, "designs/drag-induced.toml", 100.0, 15.0),
     ] {
         let fixed = swim(
             full,

@@ -4,18 +4,19 @@ use crate::design::Design;
 use crate::fsi::settings::{FullSettings, Hydrodynamics};
 use crate::fsi::stepper::FsiState;
 use crate::fsi::{FsiOptions, FsiStepper, StepFailure};
-use crate::numerics::parallel::Par;
+use crate::numerics::parallel::{Par, kernel};
 use crate::numerics::so3::best_fit_rotation;
 use crate::shell::assembly::ShellAssembly;
 use crate::shell::element::{ShellMaterial, magnetic_moment};
 use crate::shell::mesh::ShellMesh;
 use crate::sim::Surface;
-use crate::sim::contact::{EXCLUSION_OVER_H, SelfContact, node_clearance};
+use crate::sim::contact::{EXCLUSION_OVER_H, SelfContact};
 use crate::sim::driver::{self, Controls, SwimObserver, Swimmer, Work};
 use crate::sim::{Drive, FlowSample, RunOptions, SimError, SimOutcome, SimStatus};
 use crate::stokes::film::FilmQuadrature;
 use crate::stokes::{PointForces, Stokeslets};
 use nalgebra::{UnitQuaternion, Vector3};
+use rayon::prelude::*;
 use std::sync::Arc;
 
 /// The nodal fluid of a run, its kernels run with `par`: blob ε = `blob_over_spacing`·h on the
@@ -76,6 +77,26 @@ fn node_weights(mesh: &ShellMesh) -> Vec<f64> {
     w
 }
 
+/// Smallest distance between mid-surface nodes more than three thicknesses apart in the reference
+/// film (nodes closer than that are neighbours on the film, not contacts) [m].
+fn min_node_distance(reference: &[Vector3<f64>], x: &[Vector3<f64>], h: f64, par: Par) -> f64 {
+    let exclusion2 = (EXCLUSION_OVER_H * h).powi(2);
+    let nearest = |i: usize| {
+        (i + 1..x.len())
+            .filter(|&j| (reference[i] - reference[j]).norm_squared() > exclusion2)
+            .map(|j| (x[i] - x[j]).norm_squared())
+            .fold(f64::INFINITY, f64::min)
+    };
+    match kernel(par) {
+        Par::Seq => (0..x.len()).map(nearest).fold(f64::INFINITY, f64::min),
+        _ => (0..x.len())
+            .into_par_iter()
+            .map(nearest)
+            .reduce(|| f64::INFINITY, f64::min),
+    }
+    .sqrt()
+}
+
 /// Net magnetic moment of the film at `x` [A m²].
 fn net_moment(mesh: &ShellMesh, x: &[Vector3<f64>]) -> Vector3<f64> {
     mesh.triangles
@@ -116,8 +137,6 @@ struct FullSwimmer<'a> {
     /// Node weights of the material centroid.
     weights: Vec<f64>,
     thickness: f64,
-    /// Each node's neighbours on the film, which the contact check skips.
-    neighbours: Vec<Vec<usize>>,
     par: Par,
 }
 
@@ -180,9 +199,7 @@ impl Swimmer for FullSwimmer<'_> {
         UnitQuaternion::from_rotation_matrix(&best_fit_rotation(&self.mesh.nodes, &self.stepper.x))
     }
     fn min_distance(&self) -> f64 {
-        let x = &self.stepper.x;
-        let normals = self.mesh.node_normals(x);
-        node_clearance(x, &normals, &self.neighbours, self.thickness, self.par)
+        min_node_distance(&self.mesh.nodes, &self.stepper.x, self.thickness, self.par)
     }
     fn net_moment(&self) -> Vector3<f64> {
         net_moment(self.mesh, &self.stepper.x)
@@ -256,7 +273,6 @@ pub fn swim(
         flow_fluid,
         weights,
         thickness: design.thickness(),
-        neighbours: mesh.neighbours_within(EXCLUSION_OVER_H * design.thickness()),
         par: run.par,
     };
     let controls = Controls {

@@ -1,6 +1,5 @@
 //! Distances between the rod's pieces, for its self-contact check: centreline segments, and
 //! the gap between the segments' pieces of film (mid-surface parallelograms of a thickness).
-use crate::sim::contact::thick_gap_along;
 use nalgebra::Vector3;
 
 /// Closest distance between segments [p0, p1] and [q0, q1] (Ericson 2005, §5.1.9).
@@ -60,7 +59,13 @@ pub fn thick_gap(
     nq: &Vector3<f64>,
     h: f64,
 ) -> f64 {
-    let gap = |v: Vector3<f64>| thick_gap_along(&v, np, nq, h);
+    let gap = |v: Vector3<f64>| {
+        let d = v.norm();
+        if d == 0.0 {
+            return -h;
+        }
+        d - 0.5 * h * (np.dot(&v).abs() + nq.dot(&v).abs()) / d
+    };
     let mut best = f64::INFINITY;
     for k in 0..4 {
         for m in 0..4 {

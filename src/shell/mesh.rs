@@ -49,8 +49,7 @@ use spade::{
     AngleLimit, ConstrainedDelaunayTriangulation as Cdt, Point2, RefinementParameters,
     Triangulation,
 };
-use std::cmp::Reverse;
-use std::collections::{BinaryHeap, HashMap, HashSet};
+use std::collections::{HashMap, HashSet};
 
 /// Element size over body length giving the paper's ds = 0.23 mm for L = 5 mm.
 pub const DEFAULT_ELEMENT_SIZE_OVER_L: f64 = 0.046;
@@ -280,70 +279,6 @@ impl ShellMesh {
             }
         }
         nearest.iter().sum::<f64>() / nearest.len() as f64
-    }
-
-    /// For each node, the nodes joined to it by a path along the mesh's edges no longer than
-    /// `radius` [m] (itself included), in increasing order: its neighbours on the film. A cut
-    /// between two flaps keeps the nodes on its sides apart however close they lie.
-    pub fn neighbours_within(&self, radius: f64) -> Vec<Vec<usize>> {
-        let n = self.nodes.len();
-        let mut adjacent = vec![Vec::new(); n];
-        for t in &self.triangles {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                let d = (self.nodes[a] - self.nodes[b]).norm();
-                adjacent[a].push((b, d));
-                adjacent[b].push((a, d));
-            }
-        }
-        // Dijkstra from each node, stopped at `radius`. Distances are non-negative, so their
-        // bit patterns order as they do; `dist` is reset over the nodes each search reached.
-        let mut dist = vec![f64::INFINITY; n];
-        (0..n)
-            .map(|s| {
-                let mut reached = vec![s];
-                dist[s] = 0.0;
-                let mut heap = BinaryHeap::from([Reverse((0.0f64.to_bits(), s))]);
-                while let Some(Reverse((bits, i))) = heap.pop() {
-                    let di = f64::from_bits(bits);
-                    if di > dist[i] {
-                        continue;
-                    }
-                    for &(j, w) in &adjacent[i] {
-                        let dj = di + w;
-                        if dj <= radius && dj < dist[j] {
-                            if dist[j] == f64::INFINITY {
-                                reached.push(j);
-                            }
-                            dist[j] = dj;
-                            heap.push(Reverse((dj.to_bits(), j)));
-                        }
-                    }
-                }
-                for &j in &reached {
-                    dist[j] = f64::INFINITY;
-                }
-                reached.sort_unstable();
-                reached
-            })
-            .collect()
-    }
-
-    /// Unit normals of the nodes at positions `x`: the area-weighted mean of their triangles'
-    /// (zero where they cancel, at a node folded flat onto itself).
-    pub fn node_normals(&self, x: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
-        let mut normals = vec![Vector3::zeros(); x.len()];
-        for t in &self.triangles {
-            let [a, b, c] = t.map(|i| x[i]);
-            let w = (b - a).cross(&(c - a));
-            for &i in t {
-                normals[i] += w;
-            }
-        }
-        normals
-            .iter()
-            .map(|v| v.try_normalize(0.0).unwrap_or_else(Vector3::zeros))
-            .collect()
     }
 
     /// Net reference magnetic moment Σ V_t M̃_t [A·m²].
@@ -1346,32 +1281,5 @@ mod tests {
                 min_angle_deg(&m)
             );
         }
-    }
-
-    /// Neighbours along the edges: each node's list is sorted, holds the node and every node
-    /// an edge shorter than the radius away, lies within the radius in a straight line (a path
-    /// is no shorter than the chord), and is symmetric (i lists j exactly when j lists i).
-    #[test]
-    fn neighbours_along_edges_are_sorted_symmetric_and_within_the_radius() {
-        let d = design("finger-shaped");
-        let mesh = mesh_design(&d, 0.046 * d.length()).unwrap();
-        let r = 3.0 * d.thickness();
-        let nb = mesh.neighbours_within(r);
-        for (i, list) in nb.iter().enumerate() {
-            assert!(list.windows(2).all(|w| w[0] < w[1]) && list.binary_search(&i).is_ok());
-            for &j in list {
-                assert!((mesh.nodes[i] - mesh.nodes[j]).norm() <= r * (1.0 + 1e-12));
-                assert!(nb[j].binary_search(&i).is_ok(), "{i} {j}");
-            }
-        }
-        for t in &mesh.triangles {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                if (mesh.nodes[a] - mesh.nodes[b]).norm() < r {
-                    assert!(nb[a].binary_search(&b).is_ok());
-                }
-            }
-        }
-        assert!(nb.iter().map(Vec::len).sum::<usize>() > 2 * mesh.nodes.len());
     }
 }

@@ -17,11 +17,9 @@
 //! shortened so that no pair closes more than 80 % of its gap (a conservative continuous
 //! collision check): no pair can jump across the barrier between iterates.
 use crate::design::Design;
-use crate::numerics::parallel::{Par, kernel};
 use crate::settings::validated_settings;
 use crate::shell::element::ShellMaterial;
 use nalgebra::{Matrix3, Vector3};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 validated_settings! {
@@ -43,10 +41,7 @@ validated_settings! {
     }
 }
 
-/// Points closer than this many thicknesses on the reference film are neighbours, not contacts:
-/// along the film for the contact checks (the rod's segments, the full model's mesh edges), so
-/// that the two sides of a cut are not neighbours; in a straight line for the barrier, which
-/// cannot act between flaps side by side across a cut narrower than its offset.
+/// Points closer than this many thicknesses on the reference film are neighbours, not contacts.
 pub const EXCLUSION_OVER_H: f64 = 3.0;
 
 /// The barrier of one film: offset ξ [m], reach d̂ [m], stiffness κ [J].
@@ -193,56 +188,6 @@ impl SelfContact {
         let within = self.barrier.offset + 2.5 * far;
         let pairs = close_pairs(&self.reference, x, self.exclusion, within);
         self.barrier.step_fraction(x, dx, &pairs)
-    }
-}
-
-/// Gap across the offset `v` from one mid-surface point of a film of thickness `h` to another,
-/// with unit normals `n1` and `n2` there (zero for none): the distance less the half-thickness
-/// each side has along it, |v| − (h/2)(|n1·v̂| + |n2·v̂|). Faces facing each other touch at
-/// |v| = h, an edge against a face at h/2, and edges side by side in one plane (a cut between
-/// two flaps) only when they meet; −h where the points coincide.
-pub fn thick_gap_along(v: &Vector3<f64>, n1: &Vector3<f64>, n2: &Vector3<f64>, h: f64) -> f64 {
-    let d = v.norm();
-    if d == 0.0 {
-        return -h;
-    }
-    d - 0.5 * h * (n1.dot(v).abs() + n2.dot(v).abs()) / d
-}
-
-/// A film's clearance plus its thickness h [m], from its mid-surface nodes `x` with unit
-/// `normals`: the least [`thick_gap_along`] between nodes that are not `neighbours` on the
-/// film (each node's, in increasing order), plus h, so that contact is below h (faces facing
-/// each other at a node distance of h, an edge against a face at h/2, flaps side by side
-/// across a cut only when its edges meet). The nodes' loop runs with `par`.
-pub fn node_clearance(
-    x: &[Vector3<f64>],
-    normals: &[Vector3<f64>],
-    neighbours: &[Vec<usize>],
-    h: f64,
-    par: Par,
-) -> f64 {
-    let nearest = |i: usize| {
-        let mut skip = neighbours[i].iter().copied().peekable();
-        let mut best = f64::INFINITY;
-        for j in i + 1..x.len() {
-            while skip.next_if(|&k| k < j).is_some() {}
-            if skip.peek() == Some(&j) {
-                continue;
-            }
-            let v = x[j] - x[i];
-            // The gap is at least the distance less h.
-            if v.norm_squared() < (best + h).powi(2) {
-                best = best.min(thick_gap_along(&v, &normals[i], &normals[j], h));
-            }
-        }
-        best
-    };
-    h + match kernel(par) {
-        Par::Seq => (0..x.len()).map(nearest).fold(f64::INFINITY, f64::min),
-        _ => (0..x.len())
-            .into_par_iter()
-            .map(nearest)
-            .reduce(|| f64::INFINITY, f64::min),
     }
 }
 
