@@ -116,15 +116,7 @@ fn reversal_of_the_field() {
     let mut d = common::design("designs/carangiform.toml", &[]);
     d.set_mn(526.0).unwrap();
     d.set_fn(5.0).unwrap();
-    let r = reverse(
-        &model,
-        &d,
-        (4, 8),
-        (ReversalProtocol::OnTheFly, 1),
-        0.005,
-        Par::rayon(0),
-    )
-    .unwrap();
+    let r = common::reverse_on_the_fly(&model, &d, (4, 8));
     assert!(r.reverses, "{r:?}");
     assert!((r.completeness - 1.0).abs() < 1e-3, "{r:?}");
     assert!(r.cycles_to_reverse.unwrap() <= 2, "{r:?}");
@@ -132,15 +124,7 @@ fn reversal_of_the_field() {
     let mut f = common::design("designs/finger-shaped.toml", &[]);
     f.set_mn(191.0).unwrap();
     f.set_fn(5.0).unwrap();
-    let r = reverse(
-        &model,
-        &f,
-        (3, 6),
-        (ReversalProtocol::OnTheFly, 1),
-        0.005,
-        Par::rayon(0),
-    )
-    .unwrap();
+    let r = common::reverse_on_the_fly(&model, &f, (3, 6));
     assert!(!r.reverses && r.after_blpc > 0.0, "{r:?}");
 }
 

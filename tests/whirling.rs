@@ -174,9 +174,6 @@ fn full_model_whirls_where_the_film_surrogate_does() {
 /// mesh of the test above).
 #[test]
 fn drag_induced_keeps_its_direction_when_the_rotation_reverses() {
-    use magswim::numerics::parallel::Par;
-    use magswim::sim::ReversalProtocol;
-    use magswim::study::reverse::reverse;
     let sets: Vec<String> = ["element_size_over_l=0.07", "steps_per_cycle=50"]
         .iter()
         .map(|s| s.to_string())
@@ -187,15 +184,7 @@ fn drag_induced_keeps_its_direction_when_the_rotation_reverses() {
     let d = common::design_at("designs/drag-induced.toml", 500.0, 2.5);
     let models: [(&str, &dyn Simulator); 3] = [("rft", &rft), ("film", &film), ("full", &full)];
     for (name, model) in models {
-        let r = reverse(
-            model,
-            &d,
-            (4, 8),
-            (ReversalProtocol::OnTheFly, 1),
-            0.005,
-            Par::rayon(0),
-        )
-        .unwrap();
+        let r = common::reverse_on_the_fly(model, &d, (4, 8));
         assert!(r.before_blpc > 0.05, "{name}: {r:?}");
         assert!(!r.reverses && r.completeness < -0.9, "{name}: {r:?}");
     }

@@ -29,3 +29,21 @@ pub fn surrogate(sets: &[&str]) -> RodModel {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     RodModel::load(Some(&repo("designs/x.toml")), &sets).expect("settings load")
 }
+
+/// `design` on `model` with its field reversed on the fly at the start of cycle `at` of
+/// `cycles` (floppy below 0.005 blpc, all threads).
+pub fn reverse_on_the_fly(
+    model: &dyn magswim::sim::Simulator,
+    design: &Design,
+    (at, cycles): (usize, usize),
+) -> magswim::study::reverse::Reversal {
+    magswim::study::reverse::reverse(
+        model,
+        design,
+        (at, cycles),
+        (magswim::sim::ReversalProtocol::OnTheFly, 1),
+        0.005,
+        magswim::numerics::parallel::Par::rayon(0),
+    )
+    .expect("the reversal runs")
+}
