@@ -136,13 +136,11 @@ fn surrogate_whirls_between_the_pivot_and_the_clamp() {
 /// film's drag distribution along the tail is not built.
 #[test]
 fn full_model_whirls_where_the_film_surrogate_does() {
-    let sets = [
+    let full = common::full(&[
         "element_size_over_l=0.07",
         "steps_per_cycle=50",
         "frames_per_cycle=10",
-    ];
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    let full = magswim::fsi::FullModel::load(Some(&common::repo("designs/x.toml")), &sets).unwrap();
+    ]);
     let film = common::surrogate(&["hydrodynamics=film"]);
     let rft = common::surrogate(&[]);
     let frames = film.settings.frames_per_cycle;
@@ -174,11 +172,7 @@ fn full_model_whirls_where_the_film_surrogate_does() {
 /// mesh of the test above).
 #[test]
 fn drag_induced_keeps_its_direction_when_the_rotation_reverses() {
-    let sets: Vec<String> = ["element_size_over_l=0.07", "steps_per_cycle=50"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-    let full = magswim::fsi::FullModel::load(Some(&common::repo("designs/x.toml")), &sets).unwrap();
+    let full = common::full(&["element_size_over_l=0.07", "steps_per_cycle=50"]);
     let film = common::surrogate(&["hydrodynamics=film"]);
     let rft = common::surrogate(&[]);
     let d = common::design_at("designs/drag-induced.toml", 500.0, 2.5);

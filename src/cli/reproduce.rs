@@ -29,12 +29,22 @@ pub enum Units {
     Omega,
 }
 
+impl From<Units> for FnUnits {
+    fn from(u: Units) -> FnUnits {
+        match u {
+            Units::F => FnUnits::Frequency,
+            Units::Omega => FnUnits::Angular,
+        }
+    }
+}
+
 pub fn run(args: &ReproduceArgs) -> Result<()> {
-    let units = match args.fn_units {
-        Units::F => FnUnits::Frequency,
-        Units::Omega => FnUnits::Angular,
-    };
-    let report = reproduce(args.model.into(), units, &args.designs, &args.out)?;
+    let report = reproduce(
+        args.model.into(),
+        args.fn_units.into(),
+        &args.designs,
+        &args.out,
+    )?;
     println!("{}", report.display());
     Ok(())
 }

@@ -541,9 +541,9 @@ mod tests {
         }
     }
 
-    /// Read with ω, the paper's Fn 15 (the drag-induced point) is the tool's 2.387 (README's
-    /// table), and every Fn the studies run is the paper's over 2π: the axes, the L/W study's
-    /// Fn 10 and the search range; Mn and L0/L are unchanged.
+    /// Read with ω, the paper's Fn 15 (the drag-induced point) is the tool's 2.387 and its range
+    /// [5, 30] is [0.796, 4.775] (README's tables), and every Fn the studies run is the paper's
+    /// over 2π: the axes, the L/W study's Fn 10 and the search range; Mn and L0/L are unchanged.
     #[test]
     fn omega_units_divide_every_paper_fn_by_two_pi() {
         let s = FnUnits::Angular.scale();
@@ -562,7 +562,10 @@ mod tests {
             o[2].axes.contains("[1.0, 4.0, 8.0]") && o[0].axes.contains("[100.0, 300.0, 500.0]")
         );
         let (lo, hi) = fn_range(FnUnits::Angular);
-        assert_eq!((lo, hi), (FN_RANGE.0 * s, FN_RANGE.1 * s));
-        assert_eq!(fn_range(FnUnits::Frequency), FN_RANGE);
+        assert!(
+            (lo - 0.796).abs() < 5e-4 && (hi - 4.775).abs() < 5e-4,
+            "{lo} {hi}"
+        );
+        assert_eq!(fn_range(FnUnits::Frequency), (5.0, 30.0));
     }
 }

@@ -30,6 +30,12 @@ pub fn surrogate(sets: &[&str]) -> RodModel {
     RodModel::load(Some(&repo("designs/x.toml")), &sets).expect("settings load")
 }
 
+/// The full model with `full.*` overrides (without the prefix).
+pub fn full(sets: &[&str]) -> magswim::fsi::FullModel {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    magswim::fsi::FullModel::load(Some(&repo("designs/x.toml")), &sets).expect("settings load")
+}
+
 /// `design` on `model` with its field reversed on the fly at the start of cycle `at` of
 /// `cycles` (floppy below 0.005 blpc, all threads).
 pub fn reverse_on_the_fly(
