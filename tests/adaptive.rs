@@ -199,3 +199,25 @@ fn blpc_at_the_default_step_is_within_0_15_percent_of_converged() {
         "blpc {default} against {fine}"
     );
 }
+
+/// The last-resort substep is small enough that the wide drag-induced film (L/W 1, Mn 500,
+/// Fn 10, the paper's L/W study; full model, 1 cycle) keeps every accepted substep within the
+/// tolerance at the default settings. With the floor at T/1,600 (4 halvings) it accepted an
+/// estimate of 9.4e-4 there; at the default T/25,600 the worst is 7.9e-5.
+#[test]
+fn default_substep_floor_keeps_a_wide_film_within_tolerance() {
+    let mut d = common::design("designs/drag-induced.toml", &[]);
+    d.set_aspect_ratio(1.0).unwrap();
+    d.set_mn(500.0).unwrap();
+    d.set_fn(10.0).unwrap();
+    let floor_at = |sets: &[&str]| run_on(true, &d, 1, sets).max_error_estimate.unwrap();
+    let (coarse, default) = (floor_at(&["max_step_halvings=4"]), floor_at(&[]));
+    assert!(
+        coarse > 1e-4,
+        "the case no longer reaches the floor: {coarse:.2e}"
+    );
+    assert!(
+        default <= 1e-4,
+        "an accepted substep has error {default:.2e}"
+    );
+}

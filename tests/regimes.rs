@@ -118,14 +118,35 @@ fn reversal_of_the_field() {
     d.set_fn(5.0).unwrap();
     let r = common::reverse_on_the_fly(&model, &d, (4, 8));
     assert!(r.reverses, "{r:?}");
-    assert!((r.completeness - 1.0).abs() < 1e-3, "{r:?}");
+    assert!(
+        r.completeness.is_some_and(|c| (c - 1.0).abs() < 1e-3),
+        "{r:?}"
+    );
     assert!(r.cycles_to_reverse.unwrap() <= 2, "{r:?}");
     let model = common::surrogate(&[]);
     let mut f = common::design("designs/finger-shaped.toml", &[]);
     f.set_mn(191.0).unwrap();
     f.set_fn(5.0).unwrap();
     let r = common::reverse_on_the_fly(&model, &f, (3, 6));
-    assert!(!r.reverses && r.after_blpc > 0.0, "{r:?}");
+    assert!(
+        !r.reverses && r.after_blpc.is_some_and(|a| a > 0.0),
+        "{r:?}"
+    );
+}
+
+/// A run that ends before a cycle after the switch measures no reversal: no blpc after it and no
+/// completeness (reported as not measured, never as NaN), and it does not count as reversing.
+/// Here the switch is at the end of the run (cycle 3 of 3; the finger-shaped film, surrogate).
+#[test]
+fn a_reversal_the_run_does_not_reach_is_not_measured() {
+    let model = common::surrogate(&[]);
+    let mut f = common::design("designs/finger-shaped.toml", &[]);
+    f.set_mn(191.0).unwrap();
+    f.set_fn(5.0).unwrap();
+    let r = common::reverse_on_the_fly(&model, &f, (3, 3));
+    assert!(r.before_blpc.is_some_and(f64::is_finite), "{r:?}");
+    assert_eq!((r.after_blpc, r.completeness), (None, None), "{r:?}");
+    assert!(!r.reverses && r.cycles_to_reverse.is_none(), "{r:?}");
 }
 
 /// With no tilt, the stability study reproduces the plain run's blpc exactly; the carangiform
@@ -250,7 +271,13 @@ fn anguilliform_reverses_by_turning_over_not_on_the_fly() {
         run(ReversalProtocol::OnTheFly),
         run(ReversalProtocol::TurnOver),
     );
-    assert!(!fly.reverses && fly.completeness < 0.0, "{fly:?}");
-    assert!(turn.reverses && turn.completeness > 0.5, "{turn:?}");
+    assert!(
+        !fly.reverses && fly.completeness.is_some_and(|c| c < 0.0),
+        "{fly:?}"
+    );
+    assert!(
+        turn.reverses && turn.completeness.is_some_and(|c| c > 0.5),
+        "{turn:?}"
+    );
     assert!(turn.per_cycle_blpc[9] < -0.01, "{:?}", turn.per_cycle_blpc);
 }

@@ -179,7 +179,10 @@ fn drag_induced_keeps_its_direction_when_the_rotation_reverses() {
     let models: [(&str, &dyn Simulator); 3] = [("rft", &rft), ("film", &film), ("full", &full)];
     for (name, model) in models {
         let r = common::reverse_on_the_fly(model, &d, (4, 8));
-        assert!(r.before_blpc > 0.05, "{name}: {r:?}");
-        assert!(!r.reverses && r.completeness < -0.9, "{name}: {r:?}");
+        assert!(r.before_blpc.is_some_and(|b| b > 0.05), "{name}: {r:?}");
+        assert!(
+            !r.reverses && r.completeness.is_some_and(|c| c < -0.9),
+            "{name}: {r:?}"
+        );
     }
 }

@@ -62,8 +62,9 @@ pub fn run(args: &ReverseArgs) -> Result<()> {
     summary["design"] = design_label(&args.common.design).into();
     summary["model"] = model.name().into();
     finish(None, &summary, args.common.json, || {
-        let (before, after) = (r.before_blpc, r.after_blpc);
-        if !(before.is_finite() && after.is_finite()) {
+        let (Some(before), Some(after), Some(completeness)) =
+            (r.before_blpc, r.after_blpc, r.completeness)
+        else {
             // The run ended (self-contact, divergence) before a cycle on each side was done.
             return format!(
                 "{} on the {}: the run ended in {} before a cycle on each side of the reversal at \
@@ -74,7 +75,7 @@ pub fn run(args: &ReverseArgs) -> Result<()> {
                 r.at_cycle,
                 r.per_cycle_blpc
             );
-        }
+        };
         format!(
             "{} on the {}: blpc {:.4} before the reversal at cycle {}, {:.4} after; {} (completeness {:.2}{})",
             design.name,
@@ -87,7 +88,7 @@ pub fn run(args: &ReverseArgs) -> Result<()> {
             } else {
                 "does not reverse"
             },
-            r.completeness,
+            completeness,
             r.cycles_to_reverse
                 .map_or(String::new(), |c| format!(", within 10 % after {c} cycles"))
         )

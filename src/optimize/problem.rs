@@ -183,7 +183,8 @@ impl SwimmerProblem {
                 sim.thresholds().floppy_blpc,
                 par,
             )?;
-            margins.push(capped(r.completeness - min));
+            // Not measured (the run ended before the switch) counts as violated, as NaN does.
+            margins.push(capped(r.completeness.map_or(f64::NAN, |c| c - min)));
         }
         Ok(margins)
     }

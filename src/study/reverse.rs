@@ -14,13 +14,13 @@ pub struct Reversal {
     pub at_cycle: usize,
     pub per_cycle_blpc: Vec<f64>,
     pub status: SimStatus,
-    /// blpc of the last cycle before the switch.
-    pub before_blpc: f64,
-    /// blpc of the last cycle.
-    pub after_blpc: f64,
+    /// blpc of the last cycle before the switch (none if the run ended before it).
+    pub before_blpc: Option<f64>,
+    /// blpc of the last cycle (none if the run ended before a cycle after the switch).
+    pub after_blpc: Option<f64>,
     /// −after/before: 1 for a complete reversal at the same speed, 0 for a stop, < 0 if the
-    /// swimmer kept its direction.
-    pub completeness: f64,
+    /// swimmer kept its direction; none unless both were measured.
+    pub completeness: Option<f64>,
     /// The swimmer went the other way at a speed above the floppy threshold.
     pub reverses: bool,
     /// Cycles after the switch until blpc first came within 10 % of its final reversed value.
@@ -55,31 +55,19 @@ pub fn reverse(
     };
     let out = model.simulate(design, &run)?;
     let b = &out.metrics.per_cycle_blpc;
-    let before = if at_cycle >= 1 {
-        b.get(at_cycle - 1).copied()
-    } else {
-        None
-    }
-    .unwrap_or(f64::NAN);
-    let after = if b.len() > at_cycle {
-        b.last().copied()
-    } else {
-        None
-    }
-    .unwrap_or(f64::NAN);
-    let completeness = -after / before;
-    let reverses = after.is_finite()
-        && before.is_finite()
-        && after.signum() == -before.signum()
-        && after.abs() >= floppy_blpc;
-    let cycles_to_reverse = if reverses {
+    let before = at_cycle.checked_sub(1).and_then(|k| b.get(k).copied());
+    let after = b.last().copied().filter(|_| b.len() > at_cycle);
+    let measured = before.zip(after);
+    let completeness = measured.map(|(before, after)| -after / before);
+    let reversed = measured
+        .filter(|&(before, after)| after.signum() == -before.signum() && after.abs() >= floppy_blpc)
+        .map(|(_, after)| after);
+    let cycles_to_reverse = reversed.and_then(|after| {
         b.iter()
             .skip(at_cycle)
             .position(|&x| (x - after).abs() <= 0.1 * after.abs())
             .map(|k| k + 1)
-    } else {
-        None
-    };
+    });
     Ok(Reversal {
         at_cycle,
         per_cycle_blpc: b.clone(),
@@ -87,7 +75,7 @@ pub fn reverse(
         before_blpc: before,
         after_blpc: after,
         completeness,
-        reverses,
+        reverses: reversed.is_some(),
         cycles_to_reverse,
     })
 }

@@ -282,14 +282,13 @@ fn behaviour_row(
         _ => "partially",
     };
     // A reversal run that stopped early (diverged or in contact) has no blpc after the switch.
-    let reverses = if rv.completeness.is_finite() {
-        format!(
+    let reverses = match rv.completeness {
+        Some(c) => format!(
             "{} (completeness {})",
             if rv.reverses { "yes" } else { "no" },
-            short(rv.completeness)
-        )
-    } else {
-        format!("not measured: the run ended {}", rv.status.as_str())
+            short(c)
+        ),
+        None => format!("not measured: the run ended {}", rv.status.as_str()),
     };
     Ok(format!(
         "| {name} | ({}, {}) | {} | {reverses} | {} | {overall}: {} | {} |",
