@@ -124,9 +124,7 @@ fn reversal_of_the_field() {
     );
     assert!(r.cycles_to_reverse.unwrap() <= 2, "{r:?}");
     let model = common::surrogate(&[]);
-    let mut f = common::design("designs/finger-shaped.toml", &[]);
-    f.set_mn(191.0).unwrap();
-    f.set_fn(5.0).unwrap();
+    let f = common::design_at("designs/finger-shaped.toml", 191.0, 5.0);
     let r = common::reverse_on_the_fly(&model, &f, (3, 6));
     assert!(
         !r.reverses && r.after_blpc.is_some_and(|a| a > 0.0),
@@ -140,9 +138,7 @@ fn reversal_of_the_field() {
 #[test]
 fn a_reversal_the_run_does_not_reach_is_not_measured() {
     let model = common::surrogate(&[]);
-    let mut f = common::design("designs/finger-shaped.toml", &[]);
-    f.set_mn(191.0).unwrap();
-    f.set_fn(5.0).unwrap();
+    let f = common::design_at("designs/finger-shaped.toml", 191.0, 5.0);
     let r = common::reverse_on_the_fly(&model, &f, (3, 3));
     assert!(r.before_blpc.is_some_and(f64::is_finite), "{r:?}");
     assert_eq!((r.after_blpc, r.completeness), (None, None), "{r:?}");
