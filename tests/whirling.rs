@@ -15,7 +15,8 @@
 //! (pivot) and 1.507 (clamped), and the surrogate whirled between 1.20 and 1.28.
 mod common;
 use magswim::design::Design;
-use magswim::reference::whirling::{DrivenEnd, whirling_fn};
+use magswim::reference::whirling::{DrivenEnd, TwirlingRod, whirling_fn};
+use magswim::rod::RodBody;
 use magswim::sim::{RunOptions, SimOutcome, SimStatus, Simulator};
 use nalgebra::Vector3;
 
@@ -162,6 +163,39 @@ fn full_model_whirls_where_the_film_surrogate_does() {
     }
     let rft_below = run(&rft, frames, 3.0, 12);
     assert!(grows(&rft_below, 10.0), "RFT at 3.0: {rft_below:?}");
+}
+
+/// The reference with two corrections towards the full model's drag, neither of which lifts it
+/// to the onset the full model and the film surrogate share (settled at Fn 3.0, whirling at
+/// 3.4; above). The drag's rise towards the tail's free end, in the local slender-body form
+/// (`SlenderEnds`), lowers both thresholds (seen 1.52 on the pivot and 1.97 clamped, against
+/// 1.905 and 2.760): the tip drags more but is driven as hard. The twisted-ribbon thrust
+/// stabilizes (without it 1.54 and 1.97), and doubled, as the full model's coupling is (RFT's
+/// helicoid coupling is 41–54 % low, tests/surrogate_hydrodynamics.rs), it gives 2.32 and 2.67,
+/// still below 3.0. Spin drag, which sets the round rod's threshold, is RFT's within 3 %
+/// (`magswim resistance designs/drag-induced.toml --compare`, Wx). What keeps the full model
+/// twirling longer is not in this local, clamped-or-pivoted model of the tail.
+#[test]
+fn neither_tip_drag_nor_the_full_thrust_reaches_the_full_models_onset() {
+    let model = common::surrogate(&[]);
+    let d = common::design("designs/drag-induced.toml", &[]);
+    let body = RodBody::new(&d, &model.settings);
+    let tail = TwirlingRod::passive_part(&body).unwrap();
+    let fn_at = |rod: TwirlingRod, end| {
+        let omega = rod.critical_spin(end, 48).unwrap();
+        d.nondim().fn_ * omega / (2.0 * std::f64::consts::PI * d.frequency())
+    };
+    let thrust = |k: f64| TwirlingRod {
+        thrust: k * tail.thrust,
+        ..tail
+    };
+    let tip = tail.with_slender_ends(&body, &model.settings.drag);
+    for end in [DrivenEnd::Pivot, DrivenEnd::Clamped] {
+        let rft = fn_at(tail, end);
+        assert!(fn_at(tip, end) < 0.9 * rft, "{end:?}: tip drag");
+        assert!(fn_at(thrust(0.0), end) < 0.9 * rft, "{end:?}: no thrust");
+        assert!(fn_at(thrust(2.0), end) < 3.0, "{end:?}: doubled thrust");
+    }
 }
 
 /// The paper's drag-induced swimmer is not bi-directional: its helix is set by the film, not by

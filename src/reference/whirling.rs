@@ -63,7 +63,7 @@
 //! by stepping ω up by 5 % from ζ_r ω ℓ²/A₁ = 1/2 and bisecting the first crossing.
 use crate::design::Design;
 use crate::numerics::quadrature::gauss_legendre;
-use crate::rod::{RodBody, RodSettings};
+use crate::rod::{DragSettings, RodBody, RodSettings};
 use nalgebra::{DMatrix, Matrix2};
 use std::f64::consts::PI;
 
@@ -100,6 +100,45 @@ pub struct TwirlingRod {
     pub spin_drag: f64,
     /// Thrust coefficient χ of the twisted ribbon, p = χ τ ω [Pa·s·m²]; 0 for a round rod.
     pub thrust: f64,
+    /// The drag's rise towards the body's free end ([`SlenderEnds`]); uniform if `None`.
+    pub ends: Option<SlenderEnds>,
+}
+
+/// The local slender-body drag of a finite body (the local part of Keller & Rubinow's
+/// slender-body theory, J. Fluid Mech. 75, 705, 1976; Götz 2000): a uniform force density f on a
+/// straight body of length L and radius r moves it at (f/8πμ)[(I + t tᵀ) ln(4 s(L − s)/r²) +
+/// (I − 3 t tᵀ)] at arc length s, so the resistive-force theory's ln(L/r), its value at the
+/// middle, becomes ln(2 √(s(L − s))/r) along the body: the drag per length rises towards the
+/// ends, where a finite body's drag concentrates. The rod's RFT coefficients ζ = c/(ln(L/r) + c_k)
+/// are scaled at each point by (ln(L/r) + c_k)/(ln(2 √(s(L − s))/r) + c_k), each side floored
+/// at `min_log` as the surrogate's rule is. Spin drag has no logarithm and stays uniform.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlenderEnds {
+    /// The body's length L [m].
+    pub body_length: f64,
+    /// Arc length of the tail's driven end from the body's other end [m] (the head's length).
+    pub start: f64,
+    /// Equivalent radius r of the cross-section [m].
+    pub radius: f64,
+    /// The constants c_k of ζ∥, ζ_w and ζ_b ([`crate::rod::DragSettings`]).
+    pub constants: (f64, f64, f64),
+    /// Floor on each ln + c.
+    pub min_log: f64,
+    /// Tangential drag ζ∥ of the uniform rule [Pa·s], for the thrust's (ζ_b − ζ∥).
+    pub parallel: f64,
+}
+
+impl SlenderEnds {
+    /// Factors on (ζ∥, ζ_w, ζ_b) at the tail's point `s` [m] from its driven end.
+    fn factors(&self, s: f64) -> (f64, f64, f64) {
+        let l = self.body_length;
+        let sb = (self.start + s).clamp(0.0, l);
+        let uniform = (l / self.radius).ln();
+        let local = (2.0 * (sb * (l - sb)).sqrt() / self.radius).ln();
+        let ratio = |c: f64| (uniform + c).max(self.min_log) / (local + c).max(self.min_log);
+        let (cp, cw, cb) = self.constants;
+        (ratio(cp), ratio(cw), ratio(cb))
+    }
 }
 
 /// Chebyshev–Gauss–Lobatto points on [0, 1] (ascending) and the differentiation matrix
@@ -160,7 +199,48 @@ impl TwirlingRod {
             spin_drag: s.drag.twist,
             // The coupling of crate::rod::drag::segment_drag: χ = c_χ w²/12.
             thrust: s.drag.chiral * s.width * s.width / 12.0,
+            ends: None,
         })
+    }
+
+    /// The same tail with the local slender-body drag of the whole body ([`SlenderEnds`]), the
+    /// tail running from the head to the body's free end.
+    pub fn with_slender_ends(self, body: &RodBody, drag: &DragSettings) -> Self {
+        let tail = body.segs.iter().find(|s| s.moment.norm() == 0.0);
+        let (width, parallel) = tail.map_or((0.0, 0.0), |s| (s.width, s.drag.parallel));
+        TwirlingRod {
+            ends: Some(SlenderEnds {
+                body_length: body.length,
+                start: body.length - self.length,
+                radius: drag.equivalent_radius * width,
+                constants: (
+                    drag.parallel_constant,
+                    drag.edgewise_constant,
+                    drag.broadside_constant,
+                ),
+                min_log: drag.min_log,
+                parallel,
+            }),
+            ..self
+        }
+    }
+
+    /// Factors on (ζ∥, ζ_w, ζ_b) at `x` = s/ℓ along the tail (1 without [`SlenderEnds`]).
+    fn drag_factors(&self, x: f64) -> (f64, f64, f64) {
+        self.ends
+            .map_or((1.0, 1.0, 1.0), |e| e.factors(x * self.length))
+    }
+
+    /// Factor on the thrust χ ∝ ζ_b − ζ∥ at `x` = s/ℓ.
+    fn thrust_factor(&self, x: f64) -> f64 {
+        match self.ends {
+            None => 1.0,
+            Some(e) => {
+                let (p, _, b) = self.drag_factors(x);
+                let zb = self.drag.1;
+                (zb * b - e.parallel * p) / (zb - e.parallel)
+            }
+        }
     }
 
     /// Time unit ζ_b ℓ⁴ / A₁ [s] of the dimensionless eigenproblem.
@@ -190,6 +270,17 @@ impl TwirlingRod {
                 .sum::<f64>()
                 * half
         };
+        // ∫ₓ¹ (χ(s)/χ) τ, the thrust's compression with the thrust factor along the tail.
+        let thrust_integral = |a: f64| {
+            let (mid, half) = (0.5 * (a + 1.0), 0.5 * (1.0 - a));
+            rule.iter()
+                .map(|&(t, w)| {
+                    let x = mid + half * t;
+                    w * tau(x) * self.thrust_factor(x)
+                })
+                .sum::<f64>()
+                * half
+        };
         let (k1, k2) = (on_both(&d1), on_both(&(&d1 * &d1)));
         let k3 = on_both(&(&d1 * &d1 * &d1));
         let j = Matrix2::new(0.0, -1.0, 1.0, 0.0);
@@ -200,22 +291,31 @@ impl TwirlingRod {
                 Matrix2::new(phi.cos(), -phi.sin(), phi.sin(), phi.cos())
             })
             .collect();
-        let along = |w1: f64, w2: f64| -> Vec<Matrix2<f64>> {
-            let diag = Matrix2::new(w1, 0.0, 0.0, w2);
-            frames.iter().map(|r| r * diag * r.transpose()).collect()
+        let along = |w: &dyn Fn(f64) -> (f64, f64)| -> Vec<Matrix2<f64>> {
+            frames
+                .iter()
+                .zip(&x)
+                .map(|(r, &x)| {
+                    let (w1, w2) = w(x);
+                    r * Matrix2::new(w1, 0.0, 0.0, w2) * r.transpose()
+                })
+                .collect()
         };
         let scalar = |f: &dyn Fn(f64) -> f64| -> Vec<Matrix2<f64>> {
             x.iter().map(|&x| Matrix2::identity() * f(x)).collect()
         };
         let jb = pointwise(&vec![j; n + 1]);
-        let stiffness = pointwise(&along(1.0, a2 / a1));
-        let mobility: Vec<_> = along(zw / zb, 1.0)
-            .iter()
-            .map(|d| d.try_inverse().expect("positive drag"))
-            .collect();
+        let stiffness = pointwise(&along(&|_| (1.0, a2 / a1)));
+        let mobility: Vec<_> = along(&|x| {
+            let (_, gw, gb) = self.drag_factors(x);
+            (zw / zb * gw, gb)
+        })
+        .iter()
+        .map(|d| d.try_inverse().expect("positive drag"))
+        .collect();
         let axial = pointwise(&scalar(&|x| -gamma * (1.0 - x)));
         let tension = pointwise(&scalar(&|x| {
-            self.thrust * omega * l * l / a1 * integral(x, 1.0)
+            self.thrust * omega * l * l / a1 * thrust_integral(x)
         }));
         // 𝔻⁻¹ {T u'' + J[(𝔸 J u'')'' + (N u'')']} − Ω J u.
         let force = &tension * &k2 + &jb * (&k2 * &stiffness * &jb * &k2 + &k1 * &axial * &k2);
@@ -339,6 +439,7 @@ mod tests {
             drag: (1.0, 1.0),
             spin_drag: 1.0,
             thrust: 0.0,
+            ends: None,
         }
     }
 
@@ -411,6 +512,36 @@ mod tests {
             rod.critical_spin(DrivenEnd::Clamped, 96).unwrap(),
         );
         assert!((a / b - 1.0).abs() < 0.005, "{a} {b}");
+    }
+
+    /// The slender-body factors are 1 at the body's middle, where ln(2 √(s(L − s))/r) is
+    /// RFT's ln(L/r) (to 1e-12), and rise monotonically towards the free end.
+    #[test]
+    fn slender_ends_match_rft_at_the_middle_and_rise_at_the_tip() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let design = load_design(&root.join("designs/drag-induced.toml"), &[]).unwrap();
+        let model = RodModel::load(Some(&root.join("designs/x.toml")), &[]).unwrap();
+        let body = RodBody::new(&design, &model.settings);
+        let tail = TwirlingRod::passive_part(&body).unwrap();
+        let ends = tail
+            .with_slender_ends(&body, &model.settings.drag)
+            .ends
+            .unwrap();
+        let middle = 0.5 * ends.body_length - ends.start;
+        let (p, w, b) = ends.factors(middle);
+        for f in [p, w, b] {
+            assert!((f - 1.0).abs() < 1e-12, "{f}");
+        }
+        let mut last = (1.0, 1.0, 1.0);
+        for k in 1..=20 {
+            let f = ends.factors(middle + (tail.length - middle) * k as f64 / 20.0);
+            assert!(
+                f.0 >= last.0 && f.1 >= last.1 && f.2 >= last.2,
+                "{f:?} after {last:?}"
+            );
+            last = f;
+        }
+        assert!(last.2 > 2.0, "{last:?}");
     }
 
     /// With equal stiffnesses and drags the ribbon is a round rod: its twist (here 6 rad over
