@@ -263,21 +263,10 @@ impl TwirlingRod {
         // smooth integrand: 16 Gauss–Legendre points integrate it to roundoff).
         let rule = gauss_legendre(16);
         let tau = |x: f64| self.twist_rate(-self.spin_drag * omega * l * (1.0 - x)) * l;
-        let integral = |a: f64, b: f64| {
+        let integral = |(a, b): (f64, f64), f: &dyn Fn(f64) -> f64| {
             let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
             rule.iter()
-                .map(|&(t, w)| w * tau(mid + half * t))
-                .sum::<f64>()
-                * half
-        };
-        // ∫ₓ¹ (χ(s)/χ) τ, the thrust's compression with the thrust factor along the tail.
-        let thrust_integral = |a: f64| {
-            let (mid, half) = (0.5 * (a + 1.0), 0.5 * (1.0 - a));
-            rule.iter()
-                .map(|&(t, w)| {
-                    let x = mid + half * t;
-                    w * tau(x) * self.thrust_factor(x)
-                })
+                .map(|&(t, w)| w * f(mid + half * t))
                 .sum::<f64>()
                 * half
         };
@@ -287,7 +276,7 @@ impl TwirlingRod {
         let frames: Vec<Matrix2<f64>> = x
             .iter()
             .map(|&x| {
-                let phi = integral(0.0, x);
+                let phi = integral((0.0, x), &tau);
                 Matrix2::new(phi.cos(), -phi.sin(), phi.sin(), phi.cos())
             })
             .collect();
@@ -315,7 +304,9 @@ impl TwirlingRod {
         .collect();
         let axial = pointwise(&scalar(&|x| -gamma * (1.0 - x)));
         let tension = pointwise(&scalar(&|x| {
-            self.thrust * omega * l * l / a1 * thrust_integral(x)
+            // ∫ₓ¹ (χ(s)/χ) τ: the thrust's compression, with χ's factor along the tail.
+            let thrust = |x: f64| tau(x) * self.thrust_factor(x);
+            self.thrust * omega * l * l / a1 * integral((x, 1.0), &thrust)
         }));
         // 𝔻⁻¹ {T u'' + J[(𝔸 J u'')'' + (N u'')']} − Ω J u.
         let force = &tension * &k2 + &jb * (&k2 * &stiffness * &jb * &k2 + &k1 * &axial * &k2);
