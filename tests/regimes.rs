@@ -113,9 +113,7 @@ fn reversed_field_and_body_swim_mirrored() {
 #[test]
 fn reversal_of_the_field() {
     let model = common::surrogate(&["steps_per_cycle=400"]);
-    let mut d = common::design("designs/carangiform.toml", &[]);
-    d.set_mn(526.0).unwrap();
-    d.set_fn(5.0).unwrap();
+    let d = common::design_at("designs/carangiform.toml", 526.0, 5.0);
     let r = common::reverse_on_the_fly(&model, &d, (4, 8));
     assert!(r.reverses, "{r:?}");
     assert!(

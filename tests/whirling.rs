@@ -181,10 +181,7 @@ fn neither_tip_drag_nor_the_full_thrust_reaches_the_full_models_onset() {
     let d = common::design("designs/drag-induced.toml", &[]);
     let body = RodBody::new(&d, &model.settings);
     let tail = TwirlingRod::passive_part(&body).unwrap();
-    let fn_at = |rod: TwirlingRod, end| {
-        let omega = rod.critical_spin(end, 48).unwrap();
-        d.nondim().fn_ * omega / (2.0 * std::f64::consts::PI * d.frequency())
-    };
+    let fn_at = |rod: TwirlingRod, end| rod.critical_fn(&d, end, 48).unwrap();
     let thrust = |k: f64| TwirlingRod {
         thrust: k * tail.thrust,
         ..tail

@@ -63,6 +63,7 @@
 //! by stepping ω up by 5 % from ζ_r ω ℓ²/A₁ = 1/2 and bisecting the first crossing.
 use crate::design::Design;
 use crate::numerics::quadrature::gauss_legendre;
+use crate::rod::drag::DragCoefficients;
 use crate::rod::{DragSettings, RodBody, RodSettings};
 use nalgebra::{DMatrix, Matrix2};
 use std::f64::consts::PI;
@@ -109,35 +110,36 @@ pub struct TwirlingRod {
 /// straight body of length L and radius r moves it at (f/8πμ)[(I + t tᵀ) ln(4 s(L − s)/r²) +
 /// (I − 3 t tᵀ)] at arc length s, so the resistive-force theory's ln(L/r), its value at the
 /// middle, becomes ln(2 √(s(L − s))/r) along the body: the drag per length rises towards the
-/// ends, where a finite body's drag concentrates. The rod's RFT coefficients ζ = c/(ln(L/r) + c_k)
-/// are scaled at each point by (ln(L/r) + c_k)/(ln(2 √(s(L − s))/r) + c_k), each side floored
-/// at `min_log` as the surrogate's rule is. Spin drag has no logarithm and stays uniform.
+/// ends, where a finite body's drag concentrates. Each coefficient of the surrogate's ribbon
+/// rule ([`DragCoefficients::ribbon`], floors included) is scaled at each point by its value
+/// with the length 2 √(s(L − s)) over its value with L, and the thrust's (ζ_b − ζ∥) with them.
+/// Spin drag has no logarithm and stays uniform.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlenderEnds {
     /// The body's length L [m].
     pub body_length: f64,
     /// Arc length of the tail's driven end from the body's other end [m] (the head's length).
     pub start: f64,
-    /// Equivalent radius r of the cross-section [m].
-    pub radius: f64,
-    /// The constants c_k of ζ∥, ζ_w and ζ_b ([`crate::rod::DragSettings`]).
-    pub constants: (f64, f64, f64),
-    /// Floor on each ln + c.
-    pub min_log: f64,
-    /// Tangential drag ζ∥ of the uniform rule [Pa·s], for the thrust's (ζ_b − ζ∥).
-    pub parallel: f64,
+    /// The tail's width [m].
+    pub width: f64,
+    /// The ribbon rule.
+    pub drag: DragSettings,
 }
 
 impl SlenderEnds {
-    /// Factors on (ζ∥, ζ_w, ζ_b) at the tail's point `s` [m] from its driven end.
-    fn factors(&self, s: f64) -> (f64, f64, f64) {
+    /// Factors on ζ∥, ζ_w, ζ_b and the thrust at the tail's point `s` [m] from its driven end.
+    fn factors(&self, s: f64) -> [f64; 4] {
         let l = self.body_length;
         let sb = (self.start + s).clamp(0.0, l);
-        let uniform = (l / self.radius).ln();
-        let local = (2.0 * (sb * (l - sb)).sqrt() / self.radius).ln();
-        let ratio = |c: f64| (uniform + c).max(self.min_log) / (local + c).max(self.min_log);
-        let (cp, cw, cb) = self.constants;
-        (ratio(cp), ratio(cw), ratio(cb))
+        // The ratios depend on neither the viscosity nor the thickness.
+        let rule = |length: f64| DragCoefficients::ribbon(&self.drag, length, self.width, 0.0, 1.0);
+        let (local, uniform) = (rule(2.0 * (sb * (l - sb)).sqrt()), rule(l));
+        [
+            local.parallel / uniform.parallel,
+            local.edgewise / uniform.edgewise,
+            local.broadside / uniform.broadside,
+            local.chiral / uniform.chiral,
+        ]
     }
 }
 
@@ -206,41 +208,26 @@ impl TwirlingRod {
     /// The same tail with the local slender-body drag of the whole body ([`SlenderEnds`]), the
     /// tail running from the head to the body's free end.
     pub fn with_slender_ends(self, body: &RodBody, drag: &DragSettings) -> Self {
-        let tail = body.segs.iter().find(|s| s.moment.norm() == 0.0);
-        let (width, parallel) = tail.map_or((0.0, 0.0), |s| (s.width, s.drag.parallel));
+        let width = body
+            .segs
+            .iter()
+            .find(|s| s.moment.norm() == 0.0)
+            .map_or(0.0, |s| s.width);
         TwirlingRod {
             ends: Some(SlenderEnds {
                 body_length: body.length,
                 start: body.length - self.length,
-                radius: drag.equivalent_radius * width,
-                constants: (
-                    drag.parallel_constant,
-                    drag.edgewise_constant,
-                    drag.broadside_constant,
-                ),
-                min_log: drag.min_log,
-                parallel,
+                width,
+                drag: *drag,
             }),
             ..self
         }
     }
 
-    /// Factors on (ζ∥, ζ_w, ζ_b) at `x` = s/ℓ along the tail (1 without [`SlenderEnds`]).
-    fn drag_factors(&self, x: f64) -> (f64, f64, f64) {
-        self.ends
-            .map_or((1.0, 1.0, 1.0), |e| e.factors(x * self.length))
-    }
-
-    /// Factor on the thrust χ ∝ ζ_b − ζ∥ at `x` = s/ℓ.
-    fn thrust_factor(&self, x: f64) -> f64 {
-        match self.ends {
-            None => 1.0,
-            Some(e) => {
-                let (p, _, b) = self.drag_factors(x);
-                let zb = self.drag.1;
-                (zb * b - e.parallel * p) / (zb - e.parallel)
-            }
-        }
+    /// Factors on ζ∥, ζ_w, ζ_b and the thrust at `x` = s/ℓ along the tail (1 without
+    /// [`SlenderEnds`]).
+    fn factors(&self, x: f64) -> [f64; 4] {
+        self.ends.map_or([1.0; 4], |e| e.factors(x * self.length))
     }
 
     /// Time unit ζ_b ℓ⁴ / A₁ [s] of the dimensionless eigenproblem.
@@ -296,7 +283,7 @@ impl TwirlingRod {
         let jb = pointwise(&vec![j; n + 1]);
         let stiffness = pointwise(&along(&|_| (1.0, a2 / a1)));
         let mobility: Vec<_> = along(&|x| {
-            let (_, gw, gb) = self.drag_factors(x);
+            let [_, gw, gb, _] = self.factors(x);
             (zw / zb * gw, gb)
         })
         .iter()
@@ -305,7 +292,7 @@ impl TwirlingRod {
         let axial = pointwise(&scalar(&|x| -gamma * (1.0 - x)));
         let tension = pointwise(&scalar(&|x| {
             // ∫ₓ¹ (χ(s)/χ) τ: the thrust's compression, with χ's factor along the tail.
-            let thrust = |x: f64| tau(x) * self.thrust_factor(x);
+            let thrust = |x: f64| tau(x) * self.factors(x)[3];
             self.thrust * omega * l * l / a1 * integral((x, 1.0), &thrust)
         }));
         // 𝔻⁻¹ {T u'' + J[(𝔸 J u'')'' + (N u'')']} − Ω J u.
@@ -396,6 +383,13 @@ impl TwirlingRod {
         }
         Some(0.5 * (lo + hi))
     }
+
+    /// [`TwirlingRod::critical_spin`] as the fluid number of `design` driven at that spin
+    /// (Fn ∝ μ f, so the spin is reached by raising the viscosity or the frequency).
+    pub fn critical_fn(&self, design: &Design, end: DrivenEnd, n: usize) -> Option<f64> {
+        let omega = self.critical_spin(end, n)?;
+        Some(design.nondim().fn_ * omega / (2.0 * PI * design.frequency()))
+    }
 }
 
 /// The whirling threshold of a design with a magnetized head and a passive tail, as the fluid
@@ -408,9 +402,7 @@ pub fn whirling_fn(
     end: DrivenEnd,
     n: usize,
 ) -> Option<f64> {
-    let rod = TwirlingRod::passive_part(&RodBody::new(design, settings))?;
-    let omega = rod.critical_spin(end, n)?;
-    Some(design.nondim().fn_ * omega / (2.0 * PI * design.frequency()))
+    TwirlingRod::passive_part(&RodBody::new(design, settings))?.critical_fn(design, end, n)
 }
 
 #[cfg(test)]
@@ -519,20 +511,16 @@ mod tests {
             .ends
             .unwrap();
         let middle = 0.5 * ends.body_length - ends.start;
-        let (p, w, b) = ends.factors(middle);
-        for f in [p, w, b] {
+        for f in &ends.factors(middle)[..3] {
             assert!((f - 1.0).abs() < 1e-12, "{f}");
         }
-        let mut last = (1.0, 1.0, 1.0);
+        let mut last = [1.0; 3];
         for k in 1..=20 {
             let f = ends.factors(middle + (tail.length - middle) * k as f64 / 20.0);
-            assert!(
-                f.0 >= last.0 && f.1 >= last.1 && f.2 >= last.2,
-                "{f:?} after {last:?}"
-            );
-            last = f;
+            assert!((0..3).all(|c| f[c] >= last[c]), "{f:?} after {last:?}");
+            last = [f[0], f[1], f[2]];
         }
-        assert!(last.2 > 2.0, "{last:?}");
+        assert!(last[2] > 2.0, "{last:?}");
     }
 
     /// With equal stiffnesses and drags the ribbon is a round rod: its twist (here 6 rad over

@@ -63,7 +63,7 @@ validated_settings! {
 
 validated_settings! {
     /// Resistive-force theory coefficients for a flat ribbon (see [`crate::rod::drag`]).
-    #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+    #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
     #[serde(deny_unknown_fields)]
     pub struct DragSettings {
         /// Equivalent radius of the ribbon cross-section as a fraction of the local width.
